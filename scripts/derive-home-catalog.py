@@ -11,7 +11,8 @@ Rules (ours):
 - allowed(object, receptacle) = ALFRED allows it (under ALFRED's name for the receptacle)
   or ProcTHOR placed it there, and the object is pickable;
 - weight = ProcTHOR's placement probability where ProcTHOR has one, else half the smallest
-  ProcTHOR probability on that receptacle (or 1/len when ProcTHOR has no statistics).
+  ProcTHOR probability on that receptacle (or 1/len when ProcTHOR has no statistics);
+- a receptacle whose statistics hold nothing pickable (Stool) borrows a similar one's (Chair).
 Run it again whenever the facts or the name mapping change; the output is committed.
 """
 import json
@@ -36,6 +37,9 @@ ALFRED_NAME = {
     "TVStand": "TVStand",
 }
 
+# Receptacles whose own statistics hold nothing pickable borrow those of a similar type.
+BORROW = {"Stool": "Chair"}
+
 
 def main():
     alfred = json.loads((DATA / "alfred" / "receptacle_objects.json").read_text())
@@ -48,6 +52,8 @@ def main():
         alfred_name = ALFRED_NAME[name]
         allowed = set(table.get(alfred_name, [])) if alfred_name else set()
         stats = {o: v["p"] for o, v in procthor.get(name, {}).items() if o in pickable}
+        if not stats and name in BORROW:
+            stats = {o: v["p"] for o, v in procthor.get(BORROW[name], {}).items() if o in pickable}
         allowed |= set(stats)
         allowed &= set(pickable)
         if not allowed:

@@ -256,8 +256,10 @@ pub struct Environment {
     pub source: EnvironmentSource,
     /// Rooms.
     pub rooms: Vec<Room>,
-    /// Doors between rooms.
+    /// Doors and open passages between rooms.
     pub doors: Vec<Door>,
+    /// Wall segments (the room outlines for generated worlds; ProcTHOR's non-empty walls).
+    pub walls: Vec<[Point2; 2]>,
     /// Static receptacles.
     pub containers: Vec<Container>,
     /// Movable objects.

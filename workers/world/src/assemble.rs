@@ -36,8 +36,10 @@ pub struct Draft {
     pub source: EnvironmentSource,
     /// Rooms.
     pub rooms: Vec<Room>,
-    /// Doors.
+    /// Doors and open passages.
     pub doors: Vec<Door>,
+    /// Wall segments; `None` means the room outlines.
+    pub walls: Option<Vec<[Point2; 2]>>,
     /// Containers.
     pub containers: Vec<ContainerDraft>,
     /// Movable objects.
@@ -55,7 +57,8 @@ const START_SNAP_RADIUS: f64 = 3.0;
 /// costs and the task distribution. A container that cannot be reached is an error naming it.
 pub fn assemble(draft: Draft) -> Result<Environment> {
     let footprints: Vec<&[Point2]> = draft.containers.iter().map(|c| c.footprint.as_slice()).collect();
-    let grid = OccupancyGrid::build(&draft.rooms, &draft.doors, &footprints)?;
+    let walls = draft.walls.unwrap_or_else(|| crate::grid::walls_from_outlines(&draft.rooms));
+    let grid = OccupancyGrid::build(&draft.rooms, &walls, &draft.doors, &footprints)?;
     let start_cell = grid
         .nearest_free_cell(draft.robot_hint, START_SNAP_RADIUS, None)
         .ok_or_else(|| WorldError::Unreachable {
@@ -103,6 +106,7 @@ pub fn assemble(draft: Draft) -> Result<Environment> {
         source: draft.source,
         rooms: draft.rooms,
         doors: draft.doors,
+        walls,
         containers,
         objects: draft.objects,
         robot_start: grid.spec.cell_center(sx, sy),

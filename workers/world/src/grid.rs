@@ -52,8 +52,8 @@ pub struct OccupancyGrid {
 }
 
 impl OccupancyGrid {
-    /// Rasterises rooms, doors and container footprints (each tagged with its room).
-    pub fn build(rooms: &[Room], doors: &[Door], footprints: &[&[Point2]]) -> Result<Self> {
+    /// Rasterises rooms, walls, doors and container footprints.
+    pub fn build(rooms: &[Room], walls: &[[Point2; 2]], doors: &[Door], footprints: &[&[Point2]]) -> Result<Self> {
         let (lo, hi) = bounding_box(rooms.iter().flat_map(|r| r.polygon.iter().copied()))
             .ok_or_else(|| WorldError::Generation("no rooms".into()))?;
         let pad = 0.3;
@@ -87,16 +87,12 @@ impl OccupancyGrid {
                 }
             });
         }
-        for room in rooms {
-            let m = room.polygon.len();
-            for k in 0..m {
-                let (a, b) = (room.polygon[k], room.polygon[(k + 1) % m]);
-                grid.for_cells_near(&[a, b], WALL_HALF_THICKNESS, |g, idx, p| {
-                    if point_segment_distance(p, a, b).0 < WALL_HALF_THICKNESS {
-                        g.cells[idx] = Cell::Wall;
-                    }
-                });
-            }
+        for &[a, b] in walls {
+            grid.for_cells_near(&[a, b], WALL_HALF_THICKNESS, |g, idx, p| {
+                if point_segment_distance(p, a, b).0 < WALL_HALF_THICKNESS {
+                    g.cells[idx] = Cell::Wall;
+                }
+            });
         }
         let door_clear = WALL_HALF_THICKNESS + CELL_SIZE;
         for door in doors {
@@ -386,6 +382,25 @@ impl OccupancyGrid {
     }
 }
 
+/// The outline edges of every room, each shared edge once (compared at millimetre precision).
+pub fn walls_from_outlines(rooms: &[Room]) -> Vec<[Point2; 2]> {
+    let key = |p: Point2| ((p.x * 1000.0).round() as i64, (p.y * 1000.0).round() as i64);
+    let mut seen = std::collections::BTreeSet::new();
+    let mut walls = Vec::new();
+    for r in rooms {
+        let m = r.polygon.len();
+        for k in 0..m {
+            let (a, b) = (r.polygon[k], r.polygon[(k + 1) % m]);
+            let (ka, kb) = (key(a), key(b));
+            if ka == kb || !seen.insert(if ka < kb { (ka, kb) } else { (kb, ka) }) {
+                continue;
+            }
+            walls.push([a, b]);
+        }
+    }
+    walls
+}
+
 /// Distance from `p` to a polygon: 0 inside, else to the nearest edge.
 pub fn distance_to_polygon(p: Point2, polygon: &[Point2]) -> f64 {
     if point_in_polygon(p, polygon) {
@@ -418,7 +433,7 @@ mod tests {
     #[test]
     fn straight_corridor_costs_cell_count() {
         let rooms = [room("a", 0.0, 0.0, 5.0, 1.0)];
-        let g = OccupancyGrid::build(&rooms, &[], &[]).unwrap();
+        let g = OccupancyGrid::build(&rooms, &walls_from_outlines(&rooms), &[], &[]).unwrap();
         let a = g.cell_index_of(Point2::new(0.55, 0.55)).unwrap();
         let b = g.cell_index_of(Point2::new(4.55, 0.55)).unwrap();
         let m = g.move_costs(&[a, b], &["a".into(), "b".into()]).unwrap();
@@ -428,7 +443,7 @@ mod tests {
     #[test]
     fn diagonal_costs_root_two() {
         let rooms = [room("a", 0.0, 0.0, 5.0, 5.0)];
-        let g = OccupancyGrid::build(&rooms, &[], &[]).unwrap();
+        let g = OccupancyGrid::build(&rooms, &walls_from_outlines(&rooms), &[], &[]).unwrap();
         let a = g.cell_index_of(Point2::new(0.55, 0.55)).unwrap();
         let b = g.cell_index_of(Point2::new(3.55, 3.55)).unwrap();
         let m = g.move_costs(&[a, b], &["a".into(), "b".into()]).unwrap();
@@ -438,7 +453,7 @@ mod tests {
     #[test]
     fn wall_without_door_is_unreachable_and_named() {
         let rooms = [room("a", 0.0, 0.0, 3.0, 3.0), room("b", 3.0, 0.0, 6.0, 3.0)];
-        let g = OccupancyGrid::build(&rooms, &[], &[]).unwrap();
+        let g = OccupancyGrid::build(&rooms, &walls_from_outlines(&rooms), &[], &[]).unwrap();
         let a = g.cell_index_of(Point2::new(1.0, 1.0)).unwrap();
         let b = g.cell_index_of(Point2::new(5.0, 1.0)).unwrap();
         let err = g.move_costs(&[a, b], &["start".into(), "table".into()]).unwrap_err();
@@ -453,7 +468,7 @@ mod tests {
             rooms: [0, 1],
             opening: [Point2::new(3.0, 1.0), Point2::new(3.0, 2.0)],
         }];
-        let g = OccupancyGrid::build(&rooms, &doors, &[]).unwrap();
+        let g = OccupancyGrid::build(&rooms, &walls_from_outlines(&rooms), &doors, &[]).unwrap();
         let a = g.cell_index_of(Point2::new(1.05, 1.55)).unwrap();
         let b = g.cell_index_of(Point2::new(5.05, 1.55)).unwrap();
         let m = g.move_costs(&[a, b], &["a".into(), "b".into()]).unwrap();
@@ -466,7 +481,7 @@ mod tests {
     fn access_pose_is_just_outside_grown_footprint() {
         let rooms = [room("a", 0.0, 0.0, 4.0, 4.0)];
         let fp = rectangle(Point2::new(2.0, 2.0), (0.6, 0.6), 0.0);
-        let g = OccupancyGrid::build(&rooms, &[], &[&fp]).unwrap();
+        let g = OccupancyGrid::build(&rooms, &walls_from_outlines(&rooms), &[], &[&fp]).unwrap();
         let start = g.cell_index_of(Point2::new(0.5, 0.5)).unwrap();
         let reach = g.component_of(start);
         let cell = g.access_cell(&fp, 0, &reach).unwrap();

@@ -389,6 +389,7 @@ fn draft_house(rng: &mut WorldRng, seed: u64, n: usize, source: EnvironmentSourc
         robot_hint: polygon_centroid(&rooms[living].polygon),
         rooms,
         doors,
+        walls: None,
         containers,
         objects,
         task_seed: seed,

@@ -2,7 +2,8 @@
 //! ProcTHOR-10K ships them) into environments.
 //!
 //! Rooms come from `floorPolygon`, doors from `doors[]` (interior ones, placed on their wall
-//! by `holePolygon`), top-level receptacles become containers and their pickable `children`
+//! by `holePolygon`; paired `empty` walls become open passages), walls from the non-empty
+//! `walls[]`, top-level receptacles become containers and their pickable `children`
 //! movable objects. Footprints are the category's default size, rotated by the object's yaw
 //! and grown to cover its children. Unknown asset types are reported, not fatal.
 use crate::assemble::{assemble, ContainerDraft, Draft};
@@ -57,9 +58,15 @@ struct HouseDoor {
 }
 
 #[derive(Debug, Deserialize)]
+#[serde(rename_all = "camelCase")]
 struct HouseWall {
     id: String,
     polygon: Vec<Xyz>,
+    #[serde(default)]
+    room_id: Option<String>,
+    /// An open passage: no physical wall stands here.
+    #[serde(default)]
+    empty: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -212,6 +219,34 @@ pub fn import_house(house: &House, env_id: &str, source_file: &str, index: usize
             ],
         });
     }
+    // Physical walls, each once; paired empty walls of two rooms are open passages.
+    let key = |p: Point2| ((p.x * 1000.0).round() as i64, (p.y * 1000.0).round() as i64);
+    let mut wall_keys = BTreeSet::new();
+    let mut walls = Vec::new();
+    let mut open_sides: BTreeMap<((i64, i64), (i64, i64)), Vec<(usize, Point2, Point2)>> = BTreeMap::new();
+    for w in &house.walls {
+        let Some((a, b)) = wall_base(w) else { continue };
+        let k = if key(a) < key(b) { (key(a), key(b)) } else { (key(b), key(a)) };
+        if w.empty {
+            if let Some(&r) = w.room_id.as_deref().and_then(|r| room_index.get(r)) {
+                open_sides.entry(k).or_default().push((r, a, b));
+            }
+        } else if wall_keys.insert(k) {
+            walls.push([a, b]);
+        }
+    }
+    for sides in open_sides.values() {
+        for (n, pair) in sides.windows(2).enumerate() {
+            let ((r0, a, b), (r1, _, _)) = (pair[0], pair[1]);
+            if r0 != r1 {
+                doors.push(Door {
+                    id: format!("open|{}|{}|{n}", rooms[r0].id, rooms[r1].id),
+                    rooms: [r0, r1],
+                    opening: [a, b],
+                });
+            }
+        }
+    }
     let catalog = home_catalog();
     let mut report = ImportReport::default();
     let mut containers: Vec<ContainerDraft> = Vec::new();
@@ -287,6 +322,7 @@ pub fn import_house(house: &House, env_id: &str, source_file: &str, index: usize
         },
         rooms,
         doors,
+        walls: Some(walls),
         containers,
         objects,
         robot_hint,

@@ -443,6 +443,7 @@ fn furnish(
         source,
         rooms,
         doors: vec![door],
+        walls: None,
         containers,
         objects,
         robot_hint,
