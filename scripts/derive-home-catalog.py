@@ -64,6 +64,7 @@ def main():
     out = {
         "source": "derived by scripts/derive-home-catalog.py from ALFRED gen/constants.py "
         "(MIT) and ProcTHOR databases/receptacles.json (Apache-2.0)",
+        "known_types": sorted(types | set(procthor)),
         "pickable": pickable,
         "receptacles": receptacles,
     }

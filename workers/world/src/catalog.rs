@@ -22,6 +22,8 @@ pub struct ReceptacleEntry {
 pub struct HomeCatalog {
     /// Where the table came from.
     pub source: String,
+    /// Every type name of ALFRED and of ProcTHOR's receptacle table.
+    pub known_types: Vec<String>,
     /// Object types the robot can pick up (ALFRED types placeable on some receptacle).
     pub pickable: Vec<String>,
     /// Receptacle types and what they take.
@@ -68,7 +70,7 @@ pub const SLICABLE: &[&str] = &["Apple", "Bread", "Egg", "Lettuce", "Potato", "T
 /// Object types that are themselves receptacles (ALFRED's movable receptacles).
 pub const MOVABLE_RECEPTACLES: &[&str] = &["Bowl", "Box", "Cup", "Mug", "Pan", "Plate", "Pot"];
 
-/// Types ProcTHOR uses that are neither receptacles nor pickable: known, deliberately skipped.
+/// Types ProcTHOR houses use beyond ALFRED's and its receptacle table's: known, skipped.
 const KNOWN_OTHER: &[&str] = &[
     "Bathtub", "Blinds", "Bottle", "Curtains", "DeskLamp", "Desktop", "DogBed", "Doorframe",
     "Doorway", "Dumbbell", "Faucet", "FloorLamp", "GarbageBag", "HousePlant", "LightSwitch",
@@ -127,7 +129,7 @@ const KEYWORDS: &[(&str, &str)] = &[
 /// Every type name we know: ALFRED's pickables, our receptacles and the known others.
 fn is_known_exact(t: &str) -> bool {
     let c = home_catalog();
-    c.is_pickable(t) || c.is_receptacle(t) || KNOWN_OTHER.contains(&t)
+    c.known_types.binary_search_by(|k| k.as_str().cmp(t)).is_ok() || KNOWN_OTHER.contains(&t)
 }
 
 /// The canonical type of a ProcTHOR object from its id (e.g. `Dresser|4|0`,
@@ -142,10 +144,9 @@ pub fn canonical_type(id: &str, asset_id: &str) -> Option<String> {
         // An exact match ignoring case and separators first (`Basketball` → `BasketBall`).
         let c = home_catalog();
         let exact = c
-            .pickable
+            .known_types
             .iter()
             .map(String::as_str)
-            .chain(c.receptacles.keys().map(String::as_str))
             .chain(KNOWN_OTHER.iter().copied())
             .find(|t| t.to_ascii_lowercase() == squashed);
         if let Some(t) = exact {
@@ -195,6 +196,7 @@ mod tests {
             ("Sink_15|5|0", "Sink_15", Some("Sink")),
             ("Bathroom_Faucet_15|5|0|1", "Bathroom_Faucet_15", Some("Faucet")),
             ("TV_Stand_201|7|0", "TV_Stand_201_1", Some("TVStand")),
+            ("Toaster|6|3", "Toaster_20", Some("Toaster")),
             ("Zorblax|1|1", "Zorblax_3", None),
         ];
         for (id, asset, want) in cases {

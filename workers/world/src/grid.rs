@@ -490,3 +490,34 @@ mod tests {
         assert!(d > ACCESS_CLEARANCE && d <= ACCESS_FIRST_RING + 1e-9, "d = {d}");
     }
 }
+
+/// Rebuilds the occupancy grid an environment's move costs were computed on.
+pub fn environment_grid(env: &foresight_schema::Environment) -> Result<OccupancyGrid> {
+    let footprints: Vec<&[Point2]> = env.containers.iter().map(|c| c.footprint.as_slice()).collect();
+    OccupancyGrid::build(&env.rooms, &env.walls, &env.doors, &footprints)
+}
+
+/// The grid path (cell centres) through `locations` in order, as the robot would drive it.
+pub fn path_through(
+    env: &foresight_schema::Environment,
+    grid: &OccupancyGrid,
+    locations: &[foresight_schema::Location],
+) -> Result<Vec<Point2>> {
+    let mut out: Vec<Point2> = Vec::new();
+    for pair in locations.windows(2) {
+        let cell = |l: foresight_schema::Location| {
+            grid.cell_index_of(env.location_position(l)).ok_or_else(|| WorldError::Unreachable {
+                location: env.location_id(l).to_string(),
+                reason: "outside the grid".into(),
+            })
+        };
+        let (a, b) = (cell(pair[0])?, cell(pair[1])?);
+        let leg = grid.shortest_path(a, b).ok_or_else(|| WorldError::Unreachable {
+            location: env.location_id(pair[1]).to_string(),
+            reason: format!("no path from {}", env.location_id(pair[0])),
+        })?;
+        let skip = usize::from(!out.is_empty());
+        out.extend(leg.into_iter().skip(skip));
+    }
+    Ok(out)
+}

@@ -57,7 +57,6 @@ const KITCHEN: &[Furniture] = &[
     f("GarbageCan", 0.4, 0.4, true, 1, 1, 0.9),
     f("CoffeeMachine", 0.45, 0.4, true, 1, 1, 0.6),
     f("Microwave", 0.6, 0.45, true, 1, 1, 0.5),
-    f("Toaster", 0.4, 0.3, true, 1, 1, 0.3),
     f("Cabinet", 0.8, 0.5, true, 1, 2, 0.6),
     f("ShelvingUnit", 1.0, 0.4, true, 1, 1, 0.3),
     f("Chair", 0.5, 0.5, false, 1, 2, 0.4),
@@ -253,11 +252,11 @@ fn room_types(rng: &mut WorldRng, rects: &[Rect]) -> Vec<&'static str> {
             first[k]
         } else {
             let p: f64 = rng.random();
-            if p < 0.45 {
+            if p < 0.5 {
                 "Bedroom"
             } else if p < 0.8 {
                 "Bathroom"
-            } else if p < 0.9 {
+            } else if p < 0.95 {
                 "LivingRoom"
             } else {
                 "Kitchen"

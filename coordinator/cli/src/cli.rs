@@ -1,0 +1,125 @@
+//! The command-line grammar (raw flags; [`crate::commands`] validates and runs them).
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Anticipatory task planning for long-lived service robots.
+#[derive(Debug, Parser)]
+#[command(name = "foresight", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Top-level commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Generate, import, inspect and draw environments.
+    #[command(subcommand)]
+    Env(EnvCommand),
+    /// List the task distribution of an environment.
+    Tasks {
+        /// Environment file.
+        file: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the scene graph of a state (random from --state-seed, else the initial state).
+    Graph {
+        /// Environment file.
+        file: PathBuf,
+        /// Seed of a random state; without it, every object at home.
+        #[arg(long)]
+        state_seed: Option<u64>,
+        /// Print the graph as JSON (otherwise a summary).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// The domains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DomainArg {
+    /// A kitchen and a serving room.
+    Restaurant,
+    /// A ProcTHOR-like house.
+    Home,
+}
+
+/// Environment commands.
+#[derive(Debug, Subcommand)]
+pub enum EnvCommand {
+    /// Generate an environment from a seed.
+    Generate(GenerateArgs),
+    /// Import a ProcTHOR house (.json, or .jsonl / .jsonl.gz with --index).
+    ImportProcthor {
+        /// House file.
+        house: PathBuf,
+        /// Which house of a .jsonl/.jsonl.gz collection (0-based).
+        #[arg(long, default_value_t = 0)]
+        index: usize,
+        /// Seed of the task distribution's selection.
+        #[arg(long, default_value_t = 0)]
+        task_seed: u64,
+        /// Output environment file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Summarise an environment.
+    Show {
+        /// Environment file.
+        file: PathBuf,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Draw an environment as PNG (or SVG when the name ends in .svg).
+    Render {
+        /// Environment file.
+        file: PathBuf,
+        /// Output image.
+        #[arg(long)]
+        out: PathBuf,
+        /// Draw a random state from this seed instead of the initial one.
+        #[arg(long)]
+        state_seed: Option<u64>,
+        /// Draw the robot's grid path through these locations, comma-separated
+        /// (`start` or container ids), e.g. `start,countertop|0,servingtable|1`.
+        #[arg(long, value_delimiter = ',')]
+        path: Vec<String>,
+    },
+}
+
+/// Flags of `env generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// Which domain.
+    #[arg(long, value_enum)]
+    pub domain: DomainArg,
+    /// Seed of every random choice.
+    #[arg(long)]
+    pub seed: u64,
+    /// Homes: number of rooms (1–14); drawn from the seed when absent.
+    #[arg(long)]
+    pub rooms: Option<u32>,
+    /// Restaurants: sample the floor plan from a layout file in the authors' format.
+    #[arg(long)]
+    pub layouts: Option<PathBuf>,
+    /// Restaurants: number of serving tables (default 3).
+    #[arg(long)]
+    pub tables: Option<u32>,
+    /// Restaurants: copies of cups, mugs, bowls, knives, jars... (default 1).
+    #[arg(long)]
+    pub copies: Option<u32>,
+    /// Restaurants: extra item categories beyond the authors' 9 (0–16; 25 categories in all).
+    #[arg(long)]
+    pub extra_categories: Option<u32>,
+    /// Restaurants: the large-scale preset (8 tables, 3 copies, 25 categories); the other
+    /// restaurant flags override its parts.
+    #[arg(long)]
+    pub large: bool,
+    /// Output environment file.
+    #[arg(long)]
+    pub out: PathBuf,
+}
