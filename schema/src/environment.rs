@@ -329,13 +329,19 @@ impl Environment {
         }
         for d in &self.doors {
             if d.rooms.iter().any(|&r| r >= nr) {
-                return Err(format!("door {} refers to a room that does not exist", d.id));
+                return Err(format!(
+                    "door {} refers to a room that does not exist",
+                    d.id
+                ));
             }
         }
         let mut ids = std::collections::BTreeSet::new();
         for c in &self.containers {
             if c.room >= nr {
-                return Err(format!("container {} is in room {} of {}", c.id, c.room, nr));
+                return Err(format!(
+                    "container {} is in room {} of {}",
+                    c.id, c.room, nr
+                ));
             }
             if !ids.insert(c.id.as_str()) {
                 return Err(format!("duplicate container id {}", c.id));
@@ -347,7 +353,10 @@ impl Environment {
                 return Err(format!("duplicate object id {}", o.id));
             }
             if o.home.is_some_and(|h| h >= nc) || o.allowed_containers.iter().any(|&c| c >= nc) {
-                return Err(format!("object {} refers to a container that does not exist", o.id));
+                return Err(format!(
+                    "object {} refers to a container that does not exist",
+                    o.id
+                ));
             }
         }
         let m = &self.move_costs;

@@ -93,7 +93,10 @@ impl State {
             ));
         }
         if self.env_id != env.id {
-            return Err(format!("state is for environment {}, not {}", self.env_id, env.id));
+            return Err(format!(
+                "state is for environment {}, not {}",
+                self.env_id, env.id
+            ));
         }
         if self.objects.len() != env.objects.len() {
             return Err(format!(
@@ -113,7 +116,10 @@ impl State {
             match o.location {
                 ObjectLocation::Held => held.push(i),
                 ObjectLocation::In(c) if c >= env.containers.len() => {
-                    return Err(format!("object {} is in container {c}, which does not exist", env.objects[i].id));
+                    return Err(format!(
+                        "object {} is in container {c}, which does not exist",
+                        env.objects[i].id
+                    ));
                 }
                 ObjectLocation::In(_) => {}
             }

@@ -57,25 +57,47 @@ type Outcome = Result<(), Failure>;
 pub fn run(cli: Cli) -> Outcome {
     match cli.command {
         Command::Env(EnvCommand::Generate(args)) => generate(args),
-        Command::Env(EnvCommand::ImportProcthor { house, index, task_seed, out }) => {
+        Command::Env(EnvCommand::ImportProcthor {
+            house,
+            index,
+            task_seed,
+            out,
+        }) => {
             let (env, report) = procthor::import(&house, index, task_seed).map_err(world)?;
             for (asset, n) in &report.unknown {
-                tracing::warn!("{}: unknown asset type {asset} ({n}×) skipped", house.display());
+                tracing::warn!(
+                    "{}: unknown asset type {asset} ({n}×) skipped",
+                    house.display()
+                );
             }
             if !report.unknown.is_empty() {
                 eprintln!(
                     "{}: skipped {} unknown asset type(s): {}",
                     house.display(),
                     report.unknown.len(),
-                    report.unknown.keys().cloned().collect::<Vec<_>>().join(", ")
+                    report
+                        .unknown
+                        .keys()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 );
             }
             write_env(&out, &env)
         }
         Command::Env(EnvCommand::Show { file, json }) => show(&file, json),
-        Command::Env(EnvCommand::Render { file, out, state_seed, path }) => render(&file, &out, state_seed, &path),
+        Command::Env(EnvCommand::Render {
+            file,
+            out,
+            state_seed,
+            path,
+        }) => render(&file, &out, state_seed, &path),
         Command::Tasks { file, json } => tasks(&file, json),
-        Command::Graph { file, state_seed, json } => graph(&file, state_seed, json),
+        Command::Graph {
+            file,
+            state_seed,
+            json,
+        } => graph(&file, state_seed, json),
     }
 }
 
@@ -83,9 +105,16 @@ fn generate(a: GenerateArgs) -> Outcome {
     let env = match a.domain {
         DomainArg::Restaurant => {
             if a.rooms.is_some() {
-                return Err(fail(ExitCode::Usage, anyhow!("--rooms applies to homes; restaurants have two rooms")));
+                return Err(fail(
+                    ExitCode::Usage,
+                    anyhow!("--rooms applies to homes; restaurants have two rooms"),
+                ));
             }
-            let base = if a.large { RestaurantSettings::large() } else { RestaurantSettings::default() };
+            let base = if a.large {
+                RestaurantSettings::large()
+            } else {
+                RestaurantSettings::default()
+            };
             let settings = RestaurantSettings {
                 serving_tables: a.tables.unwrap_or(base.serving_tables),
                 copies: a.copies.unwrap_or(base.copies),
@@ -95,14 +124,26 @@ fn generate(a: GenerateArgs) -> Outcome {
                 Some(path) => {
                     let layouts = restaurant::load_layouts(path).map_err(world)?;
                     let shown = path.to_string_lossy();
-                    restaurant::generate(a.seed, settings, LayoutSource::File { path: &shown, layouts: &layouts })
+                    restaurant::generate(
+                        a.seed,
+                        settings,
+                        LayoutSource::File {
+                            path: &shown,
+                            layouts: &layouts,
+                        },
+                    )
                 }
                 None => restaurant::generate(a.seed, settings, LayoutSource::Procedural),
             }
             .map_err(world)?
         }
         DomainArg::Home => {
-            if a.layouts.is_some() || a.tables.is_some() || a.copies.is_some() || a.extra_categories.is_some() || a.large {
+            if a.layouts.is_some()
+                || a.tables.is_some()
+                || a.copies.is_some()
+                || a.extra_categories.is_some()
+                || a.large
+            {
                 return Err(fail(
                     ExitCode::Usage,
                     anyhow!("--layouts, --tables, --copies, --extra-categories and --large apply to restaurants"),
@@ -182,7 +223,10 @@ fn show(path: &Path, json: bool) -> Outcome {
     );
     for (i, r) in env.rooms.iter().enumerate() {
         let n = env.containers.iter().filter(|c| c.room == i).count();
-        s.push_str(&format!("  room {:<24} {:<12} {n} containers\n", r.id, r.room_type));
+        s.push_str(&format!(
+            "  room {:<24} {:<12} {n} containers\n",
+            r.id, r.room_type
+        ));
     }
     print(&s)
 }
@@ -201,9 +245,17 @@ fn parse_location(env: &Environment, id: &str) -> Result<Location, Failure> {
     if id == "start" {
         return Ok(Location::Start);
     }
-    env.container_index(id).map(Location::Container).ok_or_else(|| {
-        fail(ExitCode::Usage, anyhow!("--path: {id} is neither `start` nor a container of {}", env.id))
-    })
+    env.container_index(id)
+        .map(Location::Container)
+        .ok_or_else(|| {
+            fail(
+                ExitCode::Usage,
+                anyhow!(
+                    "--path: {id} is neither `start` nor a container of {}",
+                    env.id
+                ),
+            )
+        })
 }
 
 fn render(path: &Path, out: &Path, state_seed: Option<u64>, route: &[String]) -> Outcome {
@@ -211,15 +263,28 @@ fn render(path: &Path, out: &Path, state_seed: Option<u64>, route: &[String]) ->
     let state = state_of(&env, state_seed)?;
     let waypoints = match route.len() {
         0 => None,
-        1 => return Err(fail(ExitCode::Usage, anyhow!("--path needs at least two locations"))),
+        1 => {
+            return Err(fail(
+                ExitCode::Usage,
+                anyhow!("--path needs at least two locations"),
+            ))
+        }
         _ => {
-            let locations = route.iter().map(|id| parse_location(&env, id)).collect::<Result<Vec<_>, _>>()?;
+            let locations = route
+                .iter()
+                .map(|id| parse_location(&env, id))
+                .collect::<Result<Vec<_>, _>>()?;
             let grid = foresight_world::grid::environment_grid(&env).map_err(world)?;
             Some(foresight_world::grid::path_through(&env, &grid, &locations).map_err(world)?)
         }
     };
-    let bytes = render_map(&env, Some(&state), waypoints.as_deref(), Format::from_path(out))
-        .map_err(|e| fail(ExitCode::Output, e))?;
+    let bytes = render_map(
+        &env,
+        Some(&state),
+        waypoints.as_deref(),
+        Format::from_path(out),
+    )
+    .map_err(|e| fail(ExitCode::Output, e))?;
     ensure_parent(out)?;
     foresight_schema::io::write_bytes_atomic(out, &bytes).map_err(|e| fail(ExitCode::Output, e))?;
     eprintln!("wrote {} ({} bytes)", out.display(), bytes.len());
@@ -246,11 +311,26 @@ fn tasks(path: &Path, json: bool) -> Outcome {
             })
             .collect();
         let doc = serde_json::json!({"env_id": env.id, "seed": d.seed, "tasks": list});
-        return print(&format!("{}\n", serde_json::to_string_pretty(&doc).expect("json")));
+        return print(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&doc).expect("json")
+        ));
     }
-    let mut s = format!("{} tasks of {} (seed {})\n{:>6}  {:>7}  description\n", d.tasks.len(), env.id, d.seed, "weight", "p");
+    let mut s = format!(
+        "{} tasks of {} (seed {})\n{:>6}  {:>7}  description\n",
+        d.tasks.len(),
+        env.id,
+        d.seed,
+        "weight",
+        "p"
+    );
     for (i, t) in d.tasks.iter().enumerate() {
-        s.push_str(&format!("{:>6}  {:>7.4}  {}\n", t.weight, d.probability(i), t.task.description));
+        s.push_str(&format!(
+            "{:>6}  {:>7.4}  {}\n",
+            t.weight,
+            d.probability(i),
+            t.task.description
+        ));
     }
     print(&s)
 }

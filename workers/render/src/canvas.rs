@@ -74,7 +74,13 @@ impl SvgCanvas {
     fn style_attrs(style: Style) -> String {
         let mut s = String::new();
         match style.fill {
-            Some(c) => write!(s, " fill=\"{}\" fill-opacity=\"{:.2}\"", c.hex(), c.opacity()).unwrap(),
+            Some(c) => write!(
+                s,
+                " fill=\"{}\" fill-opacity=\"{:.2}\"",
+                c.hex(),
+                c.opacity()
+            )
+            .unwrap(),
             None => s.push_str(" fill=\"none\""),
         }
         if let Some((c, w)) = style.stroke {
@@ -85,26 +91,50 @@ impl SvgCanvas {
 }
 
 fn points_attr(points: &[(f32, f32)]) -> String {
-    points.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect::<Vec<_>>().join(" ")
+    points
+        .iter()
+        .map(|(x, y)| format!("{x:.1},{y:.1}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 impl Canvas for SvgCanvas {
     fn polygon(&mut self, points: &[(f32, f32)], style: Style) {
-        writeln!(self.body, "<polygon points=\"{}\"{}/>", points_attr(points), Self::style_attrs(style)).unwrap();
+        writeln!(
+            self.body,
+            "<polygon points=\"{}\"{}/>",
+            points_attr(points),
+            Self::style_attrs(style)
+        )
+        .unwrap();
     }
     fn polyline(&mut self, points: &[(f32, f32)], color: Rgba, width: f32) {
         let style = Style {
             fill: None,
             stroke: Some((color, width)),
         };
-        writeln!(self.body, "<polyline points=\"{}\"{} stroke-linecap=\"round\"/>", points_attr(points), Self::style_attrs(style)).unwrap();
+        writeln!(
+            self.body,
+            "<polyline points=\"{}\"{} stroke-linecap=\"round\"/>",
+            points_attr(points),
+            Self::style_attrs(style)
+        )
+        .unwrap();
     }
     fn circle(&mut self, (x, y): (f32, f32), radius: f32, style: Style) {
-        writeln!(self.body, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{radius:.1}\"{}/>", Self::style_attrs(style)).unwrap();
+        writeln!(
+            self.body,
+            "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{radius:.1}\"{}/>",
+            Self::style_attrs(style)
+        )
+        .unwrap();
     }
     fn text(&mut self, (x, y): (f32, f32), text: &str, scale: u32, color: Rgba) {
         let size = 8 * scale;
@@ -170,7 +200,13 @@ impl PngCanvas {
 
     fn draw(&mut self, path: &tiny_skia::Path, style: Style) {
         if let Some(c) = style.fill {
-            self.pixmap.fill_path(path, &Self::paint(c), FillRule::EvenOdd, Transform::identity(), None);
+            self.pixmap.fill_path(
+                path,
+                &Self::paint(c),
+                FillRule::EvenOdd,
+                Transform::identity(),
+                None,
+            );
         }
         if let Some((c, w)) = style.stroke {
             let stroke = Stroke {
@@ -179,7 +215,8 @@ impl PngCanvas {
                 line_cap: tiny_skia::LineCap::Round,
                 ..Default::default()
             };
-            self.pixmap.stroke_path(path, &Self::paint(c), &stroke, Transform::identity(), None);
+            self.pixmap
+                .stroke_path(path, &Self::paint(c), &stroke, Transform::identity(), None);
         }
     }
 }
@@ -192,7 +229,13 @@ impl Canvas for PngCanvas {
     }
     fn polyline(&mut self, points: &[(f32, f32)], color: Rgba, width: f32) {
         if let Some(p) = Self::path(points, false) {
-            self.draw(&p, Style { fill: None, stroke: Some((color, width)) });
+            self.draw(
+                &p,
+                Style {
+                    fill: None,
+                    stroke: Some((color, width)),
+                },
+            );
         }
     }
     fn circle(&mut self, (x, y): (f32, f32), radius: f32, style: Style) {
@@ -204,19 +247,29 @@ impl Canvas for PngCanvas {
         let s = scale as f32;
         let w = text_width(text, scale);
         if let Some(r) = Rect::from_xywh(x - 1.0, y - 1.0, w + 2.0, 8.0 * s + 2.0) {
-            self.pixmap.fill_rect(r, &Self::paint(Rgba(255, 255, 255, 190)), Transform::identity(), None);
+            self.pixmap.fill_rect(
+                r,
+                &Self::paint(Rgba(255, 255, 255, 190)),
+                Transform::identity(),
+                None,
+            );
         }
         let mut paint = Self::paint(color);
         paint.anti_alias = false;
         for (i, ch) in text.chars().enumerate() {
-            let glyph = font8x8::BASIC_FONTS.get(ch).or_else(|| font8x8::BASIC_FONTS.get('?'));
+            let glyph = font8x8::BASIC_FONTS
+                .get(ch)
+                .or_else(|| font8x8::BASIC_FONTS.get('?'));
             let Some(rows) = glyph else { continue };
             let gx = x + (i as f32) * 8.0 * s;
             for (row, bits) in rows.iter().enumerate() {
                 for col in 0..8 {
                     if bits & (1 << col) != 0 {
-                        if let Some(r) = Rect::from_xywh(gx + col as f32 * s, y + row as f32 * s, s, s) {
-                            self.pixmap.fill_rect(r, &paint, Transform::identity(), None);
+                        if let Some(r) =
+                            Rect::from_xywh(gx + col as f32 * s, y + row as f32 * s, s, s)
+                        {
+                            self.pixmap
+                                .fill_rect(r, &paint, Transform::identity(), None);
                         }
                     }
                 }

@@ -25,7 +25,10 @@ pub enum Format {
 impl Format {
     /// SVG when the file name ends in `.svg`, PNG otherwise.
     pub fn from_path(path: &std::path::Path) -> Self {
-        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+        {
             Format::Svg
         } else {
             Format::Png
@@ -69,18 +72,19 @@ fn room_tint(room_type: &str) -> Rgba {
 
 /// Draws `env` in `state` (objects where the state puts them; none when `None`) with an
 /// optional robot `path`, in the given format.
-pub fn render_map(env: &Environment, state: Option<&State>, path: Option<&[Point2]>, format: Format) -> Result<Vec<u8>, RenderError> {
+pub fn render_map(
+    env: &Environment,
+    state: Option<&State>,
+    path: Option<&[Point2]>,
+    format: Format,
+) -> Result<Vec<u8>, RenderError> {
     let (lo, hi) = bounding_box(env.rooms.iter().flat_map(|r| r.polygon.iter().copied()))
         .unwrap_or((Point2::new(0.0, 0.0), Point2::new(1.0, 1.0)));
     let span = (hi.x - lo.x).max(hi.y - lo.y).max(1.0);
     let ppm = (1400.0 / span).clamp(40.0, 110.0) as f32;
     let width = ((hi.x - lo.x) as f32 * ppm + 2.0 * MARGIN).max(560.0) as u32;
     let height = ((hi.y - lo.y) as f32 * ppm + 2.0 * MARGIN + TITLE_HEIGHT + LEGEND_HEIGHT) as u32;
-    let map = Mapper {
-        lo,
-        hi,
-        ppm,
-    };
+    let map = Mapper { lo, hi, ppm };
     match format {
         Format::Svg => {
             let mut c = SvgCanvas::new(width, height);
@@ -118,9 +122,22 @@ fn centered_text(c: &mut dyn Canvas, (x, y): (f32, f32), text: &str, scale: u32,
     c.text((x - text_width(text, scale) / 2.0, y), text, scale, color);
 }
 
-fn draw(c: &mut dyn Canvas, m: &Mapper, env: &Environment, state: Option<&State>, path: Option<&[Point2]>, width: u32) {
+fn draw(
+    c: &mut dyn Canvas,
+    m: &Mapper,
+    env: &Environment,
+    state: Option<&State>,
+    path: Option<&[Point2]>,
+    width: u32,
+) {
     for r in &env.rooms {
-        c.polygon(&m.poly(&r.polygon), Style { fill: Some(room_tint(&r.room_type)), stroke: None });
+        c.polygon(
+            &m.poly(&r.polygon),
+            Style {
+                fill: Some(room_tint(&r.room_type)),
+                stroke: None,
+            },
+        );
     }
     for &[a, b] in &env.walls {
         c.polyline(&[m.px(a), m.px(b)], WALL, 4.0);
@@ -132,15 +149,34 @@ fn draw(c: &mut dyn Canvas, m: &Mapper, env: &Environment, state: Option<&State>
     }
     for r in &env.rooms {
         let (x, y) = m.px(polygon_centroid(&r.polygon));
-        centered_text(c, (x, y - 8.0), &format!("{} ({})", r.room_type, r.id), 1, Rgba(90, 90, 110, 255));
+        centered_text(
+            c,
+            (x, y - 8.0),
+            &format!("{} ({})", r.room_type, r.id),
+            1,
+            Rgba(90, 90, 110, 255),
+        );
     }
     // Containers, with access poses joined to them.
     for ct in &env.containers {
         let centre = m.px(polygon_centroid(&ct.footprint));
         let access = m.px(ct.access_pose);
         c.polyline(&[centre, access], ACCESS, 1.0);
-        c.polygon(&m.poly(&ct.footprint), Style { fill: Some(CONTAINER), stroke: Some((CONTAINER_EDGE, 1.5)) });
-        c.circle(access, 3.5, Style { fill: Some(ACCESS), stroke: None });
+        c.polygon(
+            &m.poly(&ct.footprint),
+            Style {
+                fill: Some(CONTAINER),
+                stroke: Some((CONTAINER_EDGE, 1.5)),
+            },
+        );
+        c.circle(
+            access,
+            3.5,
+            Style {
+                fill: Some(ACCESS),
+                stroke: None,
+            },
+        );
     }
     if let Some(state) = state {
         let mut per_container: Vec<Vec<String>> = vec![Vec::new(); env.containers.len()];
@@ -160,14 +196,27 @@ fn draw(c: &mut dyn Canvas, m: &Mapper, env: &Environment, state: Option<&State>
             let (x, y) = m.px(polygon_centroid(&env.containers[ci].footprint));
             for (k, _) in names.iter().enumerate() {
                 let dx = (k as f32 - (names.len() as f32 - 1.0) / 2.0) * 7.0;
-                c.circle((x + dx, y), 2.8, Style { fill: Some(OBJECT), stroke: Some((Rgba(255, 255, 255, 255), 0.8)) });
+                c.circle(
+                    (x + dx, y),
+                    2.8,
+                    Style {
+                        fill: Some(OBJECT),
+                        stroke: Some((Rgba(255, 255, 255, 255), 0.8)),
+                    },
+                );
             }
             let shown: Vec<&String> = names.iter().take(4).collect();
             for (k, n) in shown.iter().enumerate() {
                 centered_text(c, (x, y + 14.0 + k as f32 * 9.0), n, 1, OBJECT);
             }
             if names.len() > 4 {
-                centered_text(c, (x, y + 14.0 + 4.0 * 9.0), &format!("+{} more", names.len() - 4), 1, OBJECT);
+                centered_text(
+                    c,
+                    (x, y + 14.0 + 4.0 * 9.0),
+                    &format!("+{} more", names.len() - 4),
+                    1,
+                    OBJECT,
+                );
             }
         }
     }
@@ -181,11 +230,23 @@ fn draw(c: &mut dyn Canvas, m: &Mapper, env: &Environment, state: Option<&State>
     }
     let start = m.px(env.robot_start);
     c.polygon(
-        &[(start.0, start.1 - 8.0), (start.0 - 7.0, start.1 + 6.0), (start.0 + 7.0, start.1 + 6.0)],
-        Style { fill: Some(ROBOT), stroke: Some((Rgba(255, 255, 255, 255), 1.0)) },
+        &[
+            (start.0, start.1 - 8.0),
+            (start.0 - 7.0, start.1 + 6.0),
+            (start.0 + 7.0, start.1 + 6.0),
+        ],
+        Style {
+            fill: Some(ROBOT),
+            stroke: Some((Rgba(255, 255, 255, 255), 1.0)),
+        },
     );
     centered_text(c, (start.0, start.1 + 9.0), "robot start", 1, ROBOT);
-    c.text((MARGIN, 6.0), &format!("{} ({})", env.id, env.domain.as_str()), 2, TEXT);
+    c.text(
+        (MARGIN, 6.0),
+        &format!("{} ({})", env.id, env.domain.as_str()),
+        2,
+        TEXT,
+    );
     let title = format!(
         "{} rooms, {} doors, {} containers, {} objects, {} tasks",
         env.rooms.len(),
@@ -207,7 +268,14 @@ fn draw(c: &mut dyn Canvas, m: &Mapper, env: &Environment, state: Option<&State>
         ("robot", ROBOT),
     ];
     for (label, color) in entries {
-        c.circle((x + 5.0, y + 4.0), 5.0, Style { fill: Some(color), stroke: None });
+        c.circle(
+            (x + 5.0, y + 4.0),
+            5.0,
+            Style {
+                fill: Some(color),
+                stroke: None,
+            },
+        );
         c.text((x + 14.0, y), label, 1, TEXT);
         x += 28.0 + text_width(label, 1);
         if x > width as f32 - 60.0 {
@@ -227,7 +295,8 @@ mod tests {
         let state = foresight_world::states::initial_state(&env).unwrap();
         let png = render_map(&env, Some(&state), None, Format::Png).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-        let svg = String::from_utf8(render_map(&env, Some(&state), None, Format::Svg).unwrap()).unwrap();
+        let svg =
+            String::from_utf8(render_map(&env, Some(&state), None, Format::Svg).unwrap()).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         assert!(svg.contains("coffeemachine|0") && svg.contains("cup"));
     }

@@ -56,8 +56,14 @@ const START_SNAP_RADIUS: f64 = 3.0;
 /// Builds the grid, finds the robot start and every access pose, computes all-pairs move
 /// costs and the task distribution. A container that cannot be reached is an error naming it.
 pub fn assemble(draft: Draft) -> Result<Environment> {
-    let footprints: Vec<&[Point2]> = draft.containers.iter().map(|c| c.footprint.as_slice()).collect();
-    let walls = draft.walls.unwrap_or_else(|| crate::grid::walls_from_outlines(&draft.rooms));
+    let footprints: Vec<&[Point2]> = draft
+        .containers
+        .iter()
+        .map(|c| c.footprint.as_slice())
+        .collect();
+    let walls = draft
+        .walls
+        .unwrap_or_else(|| crate::grid::walls_from_outlines(&draft.rooms));
     let grid = OccupancyGrid::build(&draft.rooms, &walls, &draft.doors, &footprints)?;
     let start_cell = grid
         .nearest_free_cell(draft.robot_hint, START_SNAP_RADIUS, None)
@@ -72,16 +78,16 @@ pub fn assemble(draft: Draft) -> Result<Environment> {
     let mut cells = vec![start_cell];
     let mut containers = Vec::with_capacity(draft.containers.len());
     for c in draft.containers {
-        let cell = grid.access_cell(&c.footprint, c.room, &reachable).ok_or_else(|| {
-            WorldError::Unreachable {
+        let cell = grid
+            .access_cell(&c.footprint, c.room, &reachable)
+            .ok_or_else(|| WorldError::Unreachable {
                 location: c.id.clone(),
                 reason: format!(
                     "no free cell reachable from the start within {} m of its footprint in room {}",
                     crate::grid::ACCESS_MAX_RING,
                     draft.rooms[c.room].id
                 ),
-            }
-        })?;
+            })?;
         let (x, y) = (cell as u32 % grid.spec.width, cell as u32 / grid.spec.width);
         cells.push(cell);
         containers.push(Container {
@@ -98,7 +104,10 @@ pub fn assemble(draft: Draft) -> Result<Environment> {
         .chain(containers.iter().map(|c| c.id.clone()))
         .collect();
     let move_costs = grid.move_costs(&cells, &names)?;
-    let (sx, sy) = (start_cell as u32 % grid.spec.width, start_cell as u32 / grid.spec.width);
+    let (sx, sy) = (
+        start_cell as u32 % grid.spec.width,
+        start_cell as u32 / grid.spec.width,
+    );
     let mut env = Environment {
         schema_version: SCHEMA_VERSION,
         id: draft.id,

@@ -33,7 +33,9 @@ pub struct HomeCatalog {
 impl HomeCatalog {
     /// Whether objects of this type can be picked up.
     pub fn is_pickable(&self, object_type: &str) -> bool {
-        self.pickable.binary_search_by(|p| p.as_str().cmp(object_type)).is_ok()
+        self.pickable
+            .binary_search_by(|p| p.as_str().cmp(object_type))
+            .is_ok()
     }
 
     /// Whether this type is a receptacle we turn into a container.
@@ -60,11 +62,33 @@ pub fn home_catalog() -> &'static HomeCatalog {
 
 /// Object types that get dirty and can be washed (ALFRED's dirtyable types).
 pub const WASHABLE: &[&str] = &[
-    "Bowl", "ButterKnife", "Cloth", "Cup", "DishSponge", "Fork", "Kettle", "Knife", "Ladle",
-    "Mug", "Pan", "Plate", "Pot", "Spatula", "Spoon",
+    "Bowl",
+    "ButterKnife",
+    "Cloth",
+    "Cup",
+    "DishSponge",
+    "Fork",
+    "Kettle",
+    "Knife",
+    "Ladle",
+    "Mug",
+    "Pan",
+    "Plate",
+    "Pot",
+    "Spatula",
+    "Spoon",
 ];
 /// Object types that can hold a liquid (ALFRED's canFillWithLiquid types).
-pub const FILLABLE: &[&str] = &["Bottle", "Bowl", "Cup", "Kettle", "Mug", "Pot", "WateringCan", "WineBottle"];
+pub const FILLABLE: &[&str] = &[
+    "Bottle",
+    "Bowl",
+    "Cup",
+    "Kettle",
+    "Mug",
+    "Pot",
+    "WateringCan",
+    "WineBottle",
+];
 /// Object types that can be sliced (ALFRED's sliceable types).
 pub const SLICABLE: &[&str] = &["Apple", "Bread", "Egg", "Lettuce", "Potato", "Tomato"];
 /// Object types that are themselves receptacles (ALFRED's movable receptacles).
@@ -72,17 +96,53 @@ pub const MOVABLE_RECEPTACLES: &[&str] = &["Bowl", "Box", "Cup", "Mug", "Pan", "
 
 /// Types ProcTHOR houses use beyond ALFRED's and its receptacle table's: known, skipped.
 const KNOWN_OTHER: &[&str] = &[
-    "Bathtub", "Blinds", "Bottle", "Curtains", "DeskLamp", "Desktop", "DogBed", "Doorframe",
-    "Doorway", "Dumbbell", "Faucet", "FloorLamp", "GarbageBag", "HousePlant", "LightSwitch",
-    "Mirror", "Painting", "Poster", "RoomDecor", "ShowerCurtain", "ShowerDoor", "ShowerGlass",
-    "ShowerHead", "StoveKnob", "TableTopDecor", "Television", "TeddyBear", "Window",
-    "WashingMachine", "ClothesDryer", "LaundryHamperLid", "PaperTowelRoll", "ScrubBrush",
-    "Plunger", "BaseballBat", "BasketBall", "Footstool", "Boots",
+    "Bathtub",
+    "Blinds",
+    "Bottle",
+    "Curtains",
+    "DeskLamp",
+    "Desktop",
+    "DogBed",
+    "Doorframe",
+    "Doorway",
+    "Dumbbell",
+    "Faucet",
+    "FloorLamp",
+    "GarbageBag",
+    "HousePlant",
+    "LightSwitch",
+    "Mirror",
+    "Painting",
+    "Poster",
+    "RoomDecor",
+    "ShowerCurtain",
+    "ShowerDoor",
+    "ShowerGlass",
+    "ShowerHead",
+    "StoveKnob",
+    "TableTopDecor",
+    "Television",
+    "TeddyBear",
+    "Window",
+    "WashingMachine",
+    "ClothesDryer",
+    "LaundryHamperLid",
+    "PaperTowelRoll",
+    "ScrubBrush",
+    "Plunger",
+    "BaseballBat",
+    "BasketBall",
+    "Footstool",
+    "Boots",
 ];
 
 /// Lowercase letters only: `Dining_Table_221` → `diningtable`, `RoboTHOR_bed_kritter` → `bedkritter`.
 fn squash(raw: &str) -> String {
-    let s: String = raw.chars().filter(|c| c.is_ascii_alphabetic()).collect::<String>().to_ascii_lowercase();
+    let s: String = raw
+        .chars()
+        .filter(|c| c.is_ascii_alphabetic())
+        .collect::<String>()
+        .to_ascii_lowercase();
     s.strip_prefix("robothor").map(str::to_string).unwrap_or(s)
 }
 
@@ -129,7 +189,10 @@ const KEYWORDS: &[(&str, &str)] = &[
 /// Every type name we know: ALFRED's pickables, our receptacles and the known others.
 fn is_known_exact(t: &str) -> bool {
     let c = home_catalog();
-    c.known_types.binary_search_by(|k| k.as_str().cmp(t)).is_ok() || KNOWN_OTHER.contains(&t)
+    c.known_types
+        .binary_search_by(|k| k.as_str().cmp(t))
+        .is_ok()
+        || KNOWN_OTHER.contains(&t)
 }
 
 /// The canonical type of a ProcTHOR object from its id (e.g. `Dresser|4|0`,
@@ -186,15 +249,31 @@ mod tests {
         let cases = [
             ("Dresser|4|0", "Dresser_315_1", Some("Dresser")),
             ("Houseplant_6|4|3|0", "Houseplant_6", Some("HousePlant")),
-            ("Dining_Table_221|6|2", "Dining_Table_221_1", Some("DiningTable")),
+            (
+                "Dining_Table_221|6|2",
+                "Dining_Table_221_1",
+                Some("DiningTable"),
+            ),
             ("CountertopCx|6|0", "Countertop_C_8x6", Some("CounterTop")),
             ("RoboTHORbedhemnes|4|2", "RoboTHOR_bed_hemnes", Some("Bed")),
-            ("RoboTHOR_hemnes_day_bed|4|2", "RoboTHOR_hemnes_day_bed", Some("Bed")),
+            (
+                "RoboTHOR_hemnes_day_bed|4|2",
+                "RoboTHOR_hemnes_day_bed",
+                Some("Bed"),
+            ),
             ("bin|3|1", "bin_1", Some("GarbageCan")),
             ("Basketball|4|5", "Basketball_1", Some("BasketBall")),
-            ("Wall_Decor_Photo_1|5|2", "Wall_Decor_Photo_1", Some("Painting")),
+            (
+                "Wall_Decor_Photo_1|5|2",
+                "Wall_Decor_Photo_1",
+                Some("Painting"),
+            ),
             ("Sink_15|5|0", "Sink_15", Some("Sink")),
-            ("Bathroom_Faucet_15|5|0|1", "Bathroom_Faucet_15", Some("Faucet")),
+            (
+                "Bathroom_Faucet_15|5|0|1",
+                "Bathroom_Faucet_15",
+                Some("Faucet"),
+            ),
             ("TV_Stand_201|7|0", "TV_Stand_201_1", Some("TVStand")),
             ("Toaster|6|3", "Toaster_20", Some("Toaster")),
             ("Zorblax|1|1", "Zorblax_3", None),

@@ -15,13 +15,27 @@ fn resolve<'a>(name: &'a str, bindings: &'a BTreeMap<String, String>) -> &'a str
     }
 }
 
-fn eval(env: &Environment, state: &State, goal: &Goal, bindings: &mut BTreeMap<String, String>) -> bool {
+fn eval(
+    env: &Environment,
+    state: &State,
+    goal: &Goal,
+    bindings: &mut BTreeMap<String, String>,
+) -> bool {
     match goal {
         Goal::Atom(atom) => atom_holds(env, state, atom, bindings),
         Goal::Not(g) => !eval(env, state, g, bindings),
         Goal::And(gs) => gs.iter().all(|g| eval(env, state, g, bindings)),
         Goal::Or(gs) => gs.iter().any(|g| eval(env, state, g, bindings)),
-        Goal::Exists { var, category, body } | Goal::Forall { var, category, body } => {
+        Goal::Exists {
+            var,
+            category,
+            body,
+        }
+        | Goal::Forall {
+            var,
+            category,
+            body,
+        } => {
             let is_exists = matches!(goal, Goal::Exists { .. });
             let domain: Vec<String> = env
                 .objects
@@ -51,10 +65,12 @@ fn eval(env: &Environment, state: &State, goal: &Goal, bindings: &mut BTreeMap<S
 fn atom_holds(env: &Environment, state: &State, atom: &Atom, b: &BTreeMap<String, String>) -> bool {
     let obj = |name: &str| env.object_index(resolve(name, b));
     match atom {
-        Atom::At { object, container } => match (obj(object), env.container_index(resolve(container, b))) {
-            (Some(o), Some(c)) => state.objects[o].location == ObjectLocation::In(c),
-            _ => false,
-        },
+        Atom::At { object, container } => {
+            match (obj(object), env.container_index(resolve(container, b))) {
+                (Some(o), Some(c)) => state.objects[o].location == ObjectLocation::In(c),
+                _ => false,
+            }
+        }
         Atom::Holding { object } => obj(object).is_some_and(|o| state.holding == Some(o)),
         Atom::HandFree => state.hand_free(),
         Atom::Dirty { object } => obj(object).is_some_and(|o| state.objects[o].dirty),

@@ -53,7 +53,12 @@ pub struct OccupancyGrid {
 
 impl OccupancyGrid {
     /// Rasterises rooms, walls, doors and container footprints.
-    pub fn build(rooms: &[Room], walls: &[[Point2; 2]], doors: &[Door], footprints: &[&[Point2]]) -> Result<Self> {
+    pub fn build(
+        rooms: &[Room],
+        walls: &[[Point2; 2]],
+        doors: &[Door],
+        footprints: &[&[Point2]],
+    ) -> Result<Self> {
         let (lo, hi) = bounding_box(rooms.iter().flat_map(|r| r.polygon.iter().copied()))
             .ok_or_else(|| WorldError::Generation("no rooms".into()))?;
         let pad = 0.3;
@@ -182,7 +187,16 @@ impl OccupancyGrid {
             x >= 0 && y >= 0 && x < w && y < h && self.cells[(y * w + x) as usize] == Cell::Free
         };
         let mut n = 0;
-        for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
             let (nx, ny) = (x + dx, y + dy);
             if !free(nx, ny) {
                 continue;
@@ -224,7 +238,12 @@ impl OccupancyGrid {
 
     /// The free cell nearest to `p` (by centre distance, ties by index), optionally restricted
     /// to `mask`, searching out to `max_radius` metres.
-    pub fn nearest_free_cell(&self, p: Point2, max_radius: f64, mask: Option<&[bool]>) -> Option<usize> {
+    pub fn nearest_free_cell(
+        &self,
+        p: Point2,
+        max_radius: f64,
+        mask: Option<&[bool]>,
+    ) -> Option<usize> {
         let s = self.spec;
         let r = (max_radius / s.cell_size).ceil() as i64;
         let cx = ((p.x - s.origin.x) / s.cell_size).floor() as i64;
@@ -248,7 +267,12 @@ impl OccupancyGrid {
     /// The access pose of a container: the free cell in `room` and in `reachable` that lies in
     /// the nearest ring (from 0.25 m outwards in 0.05 m steps) outside the footprint grown by
     /// 0.2 m; within a ring the cell nearest the footprint's centre wins, then the lowest index.
-    pub fn access_cell(&self, footprint: &[Point2], room: usize, reachable: &[bool]) -> Option<usize> {
+    pub fn access_cell(
+        &self,
+        footprint: &[Point2],
+        room: usize,
+        reachable: &[bool],
+    ) -> Option<usize> {
         let centre = foresight_schema::geometry::polygon_centroid(footprint);
         let (lo, hi) = bounding_box(footprint.iter().copied())?;
         let s = self.spec;
@@ -261,7 +285,10 @@ impl OccupancyGrid {
         for cy in y0..=y1 {
             for cx in x0..=x1 {
                 let idx = self.index(cx, cy);
-                if self.cells[idx] != Cell::Free || !reachable[idx] || self.room_of(cx, cy) != Some(room) {
+                if self.cells[idx] != Cell::Free
+                    || !reachable[idx]
+                    || self.room_of(cx, cy) != Some(room)
+                {
                     continue;
                 }
                 let p = s.cell_center(cx, cy);
@@ -269,7 +296,9 @@ impl OccupancyGrid {
                 if d <= ACCESS_CLEARANCE || d > ACCESS_MAX_RING {
                     continue;
                 }
-                let ring = ((d - ACCESS_FIRST_RING) / ACCESS_RING_STEP - 1e-9).ceil().max(0.0) as u32;
+                let ring = ((d - ACCESS_FIRST_RING) / ACCESS_RING_STEP - 1e-9)
+                    .ceil()
+                    .max(0.0) as u32;
                 let key = (ring, p.distance(centre), idx);
                 if best.is_none_or(|b| (key.0, key.1, key.2) < (b.0, b.1, b.2)) {
                     best = Some(key);
@@ -283,10 +312,18 @@ impl OccupancyGrid {
     /// in `targets`; `None` where a target cannot be reached. Stops once all are settled.
     pub fn distances_to(&self, source: usize, targets: &[usize]) -> Vec<Option<u64>> {
         let dist = self.dijkstra(source, targets, None);
-        targets.iter().map(|&t| (dist[t] != u64::MAX).then_some(dist[t])).collect()
+        targets
+            .iter()
+            .map(|&t| (dist[t] != u64::MAX).then_some(dist[t]))
+            .collect()
     }
 
-    fn dijkstra(&self, source: usize, targets: &[usize], mut parents: Option<&mut Vec<usize>>) -> Vec<u64> {
+    fn dijkstra(
+        &self,
+        source: usize,
+        targets: &[usize],
+        mut parents: Option<&mut Vec<usize>>,
+    ) -> Vec<u64> {
         let mut dist = vec![u64::MAX; self.cells.len()];
         let mut remaining: usize = targets.len();
         let mut is_target = vec![false; self.cells.len()];
@@ -412,6 +449,44 @@ pub fn distance_to_polygon(p: Point2, polygon: &[Point2]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Rebuilds the occupancy grid an environment's move costs were computed on.
+pub fn environment_grid(env: &foresight_schema::Environment) -> Result<OccupancyGrid> {
+    let footprints: Vec<&[Point2]> = env
+        .containers
+        .iter()
+        .map(|c| c.footprint.as_slice())
+        .collect();
+    OccupancyGrid::build(&env.rooms, &env.walls, &env.doors, &footprints)
+}
+
+/// The grid path (cell centres) through `locations` in order, as the robot would drive it.
+pub fn path_through(
+    env: &foresight_schema::Environment,
+    grid: &OccupancyGrid,
+    locations: &[foresight_schema::Location],
+) -> Result<Vec<Point2>> {
+    let mut out: Vec<Point2> = Vec::new();
+    for pair in locations.windows(2) {
+        let cell = |l: foresight_schema::Location| {
+            grid.cell_index_of(env.location_position(l))
+                .ok_or_else(|| WorldError::Unreachable {
+                    location: env.location_id(l).to_string(),
+                    reason: "outside the grid".into(),
+                })
+        };
+        let (a, b) = (cell(pair[0])?, cell(pair[1])?);
+        let leg = grid
+            .shortest_path(a, b)
+            .ok_or_else(|| WorldError::Unreachable {
+                location: env.location_id(pair[1]).to_string(),
+                reason: format!("no path from {}", env.location_id(pair[0])),
+            })?;
+        let skip = usize::from(!out.is_empty());
+        out.extend(leg.into_iter().skip(skip));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -456,7 +531,9 @@ mod tests {
         let g = OccupancyGrid::build(&rooms, &walls_from_outlines(&rooms), &[], &[]).unwrap();
         let a = g.cell_index_of(Point2::new(1.0, 1.0)).unwrap();
         let b = g.cell_index_of(Point2::new(5.0, 1.0)).unwrap();
-        let err = g.move_costs(&[a, b], &["start".into(), "table".into()]).unwrap_err();
+        let err = g
+            .move_costs(&[a, b], &["start".into(), "table".into()])
+            .unwrap_err();
         assert!(err.to_string().contains("table"), "{err}");
     }
 
@@ -487,37 +564,9 @@ mod tests {
         let cell = g.access_cell(&fp, 0, &reach).unwrap();
         let (x, y) = g.coords(cell);
         let d = distance_to_polygon(g.spec.cell_center(x, y), &fp);
-        assert!(d > ACCESS_CLEARANCE && d <= ACCESS_FIRST_RING + 1e-9, "d = {d}");
+        assert!(
+            d > ACCESS_CLEARANCE && d <= ACCESS_FIRST_RING + 1e-9,
+            "d = {d}"
+        );
     }
-}
-
-/// Rebuilds the occupancy grid an environment's move costs were computed on.
-pub fn environment_grid(env: &foresight_schema::Environment) -> Result<OccupancyGrid> {
-    let footprints: Vec<&[Point2]> = env.containers.iter().map(|c| c.footprint.as_slice()).collect();
-    OccupancyGrid::build(&env.rooms, &env.walls, &env.doors, &footprints)
-}
-
-/// The grid path (cell centres) through `locations` in order, as the robot would drive it.
-pub fn path_through(
-    env: &foresight_schema::Environment,
-    grid: &OccupancyGrid,
-    locations: &[foresight_schema::Location],
-) -> Result<Vec<Point2>> {
-    let mut out: Vec<Point2> = Vec::new();
-    for pair in locations.windows(2) {
-        let cell = |l: foresight_schema::Location| {
-            grid.cell_index_of(env.location_position(l)).ok_or_else(|| WorldError::Unreachable {
-                location: env.location_id(l).to_string(),
-                reason: "outside the grid".into(),
-            })
-        };
-        let (a, b) = (cell(pair[0])?, cell(pair[1])?);
-        let leg = grid.shortest_path(a, b).ok_or_else(|| WorldError::Unreachable {
-            location: env.location_id(pair[1]).to_string(),
-            reason: format!("no path from {}", env.location_id(pair[0])),
-        })?;
-        let skip = usize::from(!out.is_empty());
-        out.extend(leg.into_iter().skip(skip));
-    }
-    Ok(out)
 }

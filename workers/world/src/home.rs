@@ -2,7 +2,9 @@
 //! recursive splitting, doors on a spanning tree of adjacent rooms, receptacles typical of
 //! each room type, and pickable objects on compatible receptacles (capacity 7).
 use crate::assemble::{assemble, ContainerDraft, Draft};
-use crate::catalog::{home_catalog, FILLABLE, HOME_CAPACITY, MOVABLE_RECEPTACLES, SLICABLE, WASHABLE};
+use crate::catalog::{
+    home_catalog, FILLABLE, HOME_CAPACITY, MOVABLE_RECEPTACLES, SLICABLE, WASHABLE,
+};
 use crate::error::{Result, WorldError};
 use crate::placement::{place, KeepClear, Placement};
 use crate::restaurant::longest_shared_wall;
@@ -38,11 +40,23 @@ struct Furniture {
     probability: f64,
 }
 
-const fn f(category: &'static str, w: f64, d: f64, wall: bool, min: u32, max: u32, p: f64) -> Furniture {
+const fn f(
+    category: &'static str,
+    w: f64,
+    d: f64,
+    wall: bool,
+    min: u32,
+    max: u32,
+    p: f64,
+) -> Furniture {
     Furniture {
         category,
         size: (w, d),
-        placement: if wall { Placement::AgainstWall } else { Placement::FreeStanding },
+        placement: if wall {
+            Placement::AgainstWall
+        } else {
+            Placement::FreeStanding
+        },
         count: (min, max),
         probability: p,
     }
@@ -137,7 +151,10 @@ pub fn container_attributes(category: &str) -> ContainerAttributes {
         dishwasher: category == "Sink",
         prep_surface: category == "CounterTop",
         serving: category == "DiningTable",
-        openable: matches!(category, "Fridge" | "Cabinet" | "Drawer" | "Microwave" | "Safe" | "Box"),
+        openable: matches!(
+            category,
+            "Fridge" | "Cabinet" | "Drawer" | "Microwave" | "Safe" | "Box"
+        ),
     }
 }
 
@@ -158,14 +175,18 @@ const ATTEMPTS: u64 = 24;
 pub fn generate(seed: u64, settings: HomeSettings) -> Result<Environment> {
     if let Some(r) = settings.rooms {
         if !(1..=MAX_ROOMS).contains(&r) {
-            return Err(WorldError::Generation(format!("rooms must be 1..={MAX_ROOMS}, got {r}")));
+            return Err(WorldError::Generation(format!(
+                "rooms must be 1..={MAX_ROOMS}, got {r}"
+            )));
         }
     }
     let settings_json = serde_json::to_value(settings).expect("settings serialise");
     let mut last_error = None;
     for attempt in 0..ATTEMPTS {
         let mut rng = derived_rng(seed, &["home", &attempt.to_string()]);
-        let n_rooms = settings.rooms.unwrap_or_else(|| rng.random_range(1..=MAX_ROOMS));
+        let n_rooms = settings
+            .rooms
+            .unwrap_or_else(|| rng.random_range(1..=MAX_ROOMS));
         let source = EnvironmentSource::Generated {
             generator: "home".into(),
             seed,
@@ -219,7 +240,12 @@ fn floor_plan(rng: &mut WorldRng, n: usize) -> Vec<Rect> {
     let aspect = rng.random_range(1.0..1.6);
     let w = (area * aspect).sqrt();
     let h = area / w;
-    let mut rects = vec![Rect { x0: 0.0, y0: 0.0, x1: w, y1: h }];
+    let mut rects = vec![Rect {
+        x0: 0.0,
+        y0: 0.0,
+        x1: w,
+        y1: h,
+    }];
     while rects.len() < n {
         rects.sort_by(|a, b| b.area().total_cmp(&a.area()));
         let r = rects.remove(0);
@@ -234,7 +260,11 @@ fn floor_plan(rng: &mut WorldRng, n: usize) -> Vec<Rect> {
         rects.push(a);
         rects.push(b);
     }
-    rects.sort_by(|a, b| (a.y0, a.x0).partial_cmp(&(b.y0, b.x0)).unwrap_or(std::cmp::Ordering::Equal));
+    rects.sort_by(|a, b| {
+        (a.y0, a.x0)
+            .partial_cmp(&(b.y0, b.x0))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     rects
 }
 
@@ -247,7 +277,9 @@ fn room_types(rng: &mut WorldRng, rects: &[Rect]) -> Vec<&'static str> {
     let first = ["LivingRoom", "Kitchen", "Bedroom", "Bathroom"];
     for (k, &i) in order.iter().enumerate() {
         types[i] = if rects.len() == 1 {
-            *["Kitchen", "LivingRoom", "Bedroom"].choose(rng).expect("non-empty")
+            *["Kitchen", "LivingRoom", "Bedroom"]
+                .choose(rng)
+                .expect("non-empty")
         } else if k < first.len() {
             first[k]
         } else {
@@ -275,7 +307,12 @@ fn room_id_name(t: &str) -> &'static str {
     }
 }
 
-fn draft_house(rng: &mut WorldRng, seed: u64, n: usize, source: EnvironmentSource) -> Result<Draft> {
+fn draft_house(
+    rng: &mut WorldRng,
+    seed: u64,
+    n: usize,
+    source: EnvironmentSource,
+) -> Result<Draft> {
     let rects = floor_plan(rng, n);
     let types = room_types(rng, &rects);
     let rooms: Vec<Room> = rects
@@ -342,7 +379,10 @@ fn draft_house(rng: &mut WorldRng, seed: u64, n: usize, source: EnvironmentSourc
             .iter()
             .filter(|d| d.rooms.contains(&ri))
             .map(|d| KeepClear {
-                center: Point2::new((d.opening[0].x + d.opening[1].x) / 2.0, (d.opening[0].y + d.opening[1].y) / 2.0),
+                center: Point2::new(
+                    (d.opening[0].x + d.opening[1].x) / 2.0,
+                    (d.opening[0].y + d.opening[1].y) / 2.0,
+                ),
                 radius: DOOR_WIDTH / 2.0 + 0.5,
             })
             .collect();
@@ -354,7 +394,16 @@ fn draft_house(rng: &mut WorldRng, seed: u64, n: usize, source: EnvironmentSourc
             let count = rng.random_range(item.count.0..=item.count.1);
             for _ in 0..count {
                 let taken = &taken_by_room[ri];
-                let Some(fp) = place(rng, &room.polygon, item.size, item.placement, taken, 0.3, &zones, 150) else {
+                let Some(fp) = place(
+                    rng,
+                    &room.polygon,
+                    item.size,
+                    item.placement,
+                    taken,
+                    0.3,
+                    &zones,
+                    150,
+                ) else {
                     if item.probability >= 1.0 {
                         return Err(WorldError::Generation(format!(
                             "cannot fit the {} in {} ({:.1} m²)",

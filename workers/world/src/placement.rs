@@ -1,6 +1,8 @@
 //! Placing rectangular furniture in rooms: against walls or free-standing, with gaps and
 //! keep-clear zones, from a seeded random stream.
-use foresight_schema::geometry::{point_in_polygon, point_segment_distance, polygon_area, rectangle};
+use foresight_schema::geometry::{
+    point_in_polygon, point_segment_distance, polygon_area, rectangle,
+};
 use foresight_schema::Point2;
 use rand::Rng;
 
@@ -45,7 +47,8 @@ pub fn counter_clockwise(polygon: &[Point2]) -> Vec<Point2> {
 }
 
 fn segments_intersect(a: Point2, b: Point2, c: Point2, d: Point2) -> bool {
-    let orient = |p: Point2, q: Point2, r: Point2| (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
+    let orient =
+        |p: Point2, q: Point2, r: Point2| (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
     let (d1, d2) = (orient(c, d, a), orient(c, d, b));
     let (d3, d4) = (orient(a, b, c), orient(a, b, d));
     (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0)
@@ -113,7 +116,9 @@ pub fn place<R: Rng>(
 ) -> Option<Vec<Point2>> {
     let room = counter_clockwise(room);
     let n = room.len();
-    let lengths: Vec<f64> = (0..n).map(|i| room[i].distance(room[(i + 1) % n])).collect();
+    let lengths: Vec<f64> = (0..n)
+        .map(|i| room[i].distance(room[(i + 1) % n]))
+        .collect();
     let total: f64 = lengths.iter().sum();
     let (lo, hi) = foresight_schema::geometry::bounding_box(room.iter().copied())?;
     if polygon_area(&room) < size.0 * size.1 {
@@ -133,7 +138,9 @@ pub fn place<R: Rng>(
                 if len < size.0 + 2.0 * WALL_OFFSET {
                     continue;
                 }
-                let t = WALL_OFFSET + size.0 / 2.0 + rng.random::<f64>() * (len - size.0 - 2.0 * WALL_OFFSET);
+                let t = WALL_OFFSET
+                    + size.0 / 2.0
+                    + rng.random::<f64>() * (len - size.0 - 2.0 * WALL_OFFSET);
                 let (ux, uy) = ((b.x - a.x) / len, (b.y - a.y) / len);
                 // Left of the direction of travel is inside for a counter-clockwise outline.
                 let (nx, ny) = (-uy, ux);
@@ -163,7 +170,8 @@ pub fn place<R: Rng>(
         let near_zone = keep_clear.iter().any(|z| {
             let m = fp.len();
             point_in_polygon(z.center, &fp)
-                || (0..m).any(|k| point_segment_distance(z.center, fp[k], fp[(k + 1) % m]).0 < z.radius)
+                || (0..m)
+                    .any(|k| point_segment_distance(z.center, fp[k], fp[(k + 1) % m]).0 < z.radius)
         });
         if near_zone {
             continue;
@@ -198,7 +206,17 @@ mod tests {
         };
         let mut taken = Vec::new();
         for _ in 0..8 {
-            let fp = place(&mut rng, &room, (0.8, 0.6), Placement::AgainstWall, &taken, 0.2, &[zone], 200).unwrap();
+            let fp = place(
+                &mut rng,
+                &room,
+                (0.8, 0.6),
+                Placement::AgainstWall,
+                &taken,
+                0.2,
+                &[zone],
+                200,
+            )
+            .unwrap();
             for p in &fp {
                 assert!(point_in_polygon(*p, &room));
             }
@@ -212,6 +230,16 @@ mod tests {
     #[test]
     fn impossible_placement_gives_none() {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        assert!(place(&mut rng, &square(1.0), (2.0, 2.0), Placement::AgainstWall, &[], 0.2, &[], 50).is_none());
+        assert!(place(
+            &mut rng,
+            &square(1.0),
+            (2.0, 2.0),
+            Placement::AgainstWall,
+            &[],
+            0.2,
+            &[],
+            50
+        )
+        .is_none());
     }
 }

@@ -115,7 +115,9 @@ pub fn read_house(path: &Path, index: usize) -> Result<House> {
     };
     if !is_lines {
         if index != 0 {
-            return Err(bad(format!("--index {index} given, but the file holds a single house")));
+            return Err(bad(format!(
+                "--index {index} given, but the file holds a single house"
+            )));
         }
         let mut bytes = Vec::new();
         BufReader::new(reader)
@@ -131,12 +133,18 @@ pub fn read_house(path: &Path, index: usize) -> Result<House> {
         }
         if seen == index {
             return serde_json::from_str(&line).map_err(|e| {
-                bad(format!("house {index} (line {}), column {}: {e}", seen + 1, e.column()))
+                bad(format!(
+                    "house {index} (line {}), column {}: {e}",
+                    seen + 1,
+                    e.column()
+                ))
             });
         }
         seen += 1;
     }
-    Err(bad(format!("--index {index} is out of range: the collection holds {seen} houses")))
+    Err(bad(format!(
+        "--index {index} is out of range: the collection holds {seen} houses"
+    )))
 }
 
 /// What an import produced beyond the environment: the asset types that were skipped.
@@ -147,7 +155,11 @@ pub struct ImportReport {
 }
 
 fn wall_base(wall: &HouseWall) -> Option<(Point2, Point2)> {
-    let min_y = wall.polygon.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let min_y = wall
+        .polygon
+        .iter()
+        .map(|p| p.y)
+        .fold(f64::INFINITY, f64::min);
     let base: Vec<Point2> = wall
         .polygon
         .iter()
@@ -164,12 +176,24 @@ fn wall_from_id(id: &str) -> Option<(Point2, Point2)> {
     if parts.len() < 6 {
         return None;
     }
-    let n: Vec<f64> = parts[parts.len() - 4..].iter().filter_map(|s| s.parse().ok()).collect();
+    let n: Vec<f64> = parts[parts.len() - 4..]
+        .iter()
+        .filter_map(|s| s.parse().ok())
+        .collect();
     (n.len() == 4).then(|| (Point2::new(n[0], n[1]), Point2::new(n[2], n[3])))
 }
 
+/// A wall segment's end points at millimetre precision, smaller end first.
+type SegmentKey = ((i64, i64), (i64, i64));
+
 /// Converts a parsed house into an environment (id `env_id`, tasks seeded by `task_seed`).
-pub fn import_house(house: &House, env_id: &str, source_file: &str, index: usize, task_seed: u64) -> Result<(Environment, ImportReport)> {
+pub fn import_house(
+    house: &House,
+    env_id: &str,
+    source_file: &str,
+    index: usize,
+    task_seed: u64,
+) -> Result<(Environment, ImportReport)> {
     let bad = |message: String| WorldError::BadInput {
         path: source_file.into(),
         message,
@@ -180,7 +204,11 @@ pub fn import_house(house: &House, env_id: &str, source_file: &str, index: usize
         .map(|r| Room {
             id: r.id.clone(),
             room_type: r.room_type.clone(),
-            polygon: r.floor_polygon.iter().map(|p| Point2::new(p.x, p.z)).collect(),
+            polygon: r
+                .floor_polygon
+                .iter()
+                .map(|p| Point2::new(p.x, p.z))
+                .collect(),
         })
         .collect();
     if rooms.is_empty() {
@@ -189,27 +217,46 @@ pub fn import_house(house: &House, env_id: &str, source_file: &str, index: usize
     if let Some(r) = rooms.iter().find(|r| r.polygon.len() < 3) {
         return Err(bad(format!("room {} has fewer than 3 floor points", r.id)));
     }
-    let room_index: BTreeMap<&str, usize> = rooms.iter().enumerate().map(|(i, r)| (r.id.as_str(), i)).collect();
-    let walls: BTreeMap<&str, &HouseWall> = house.walls.iter().map(|w| (w.id.as_str(), w)).collect();
+    let room_index: BTreeMap<&str, usize> = rooms
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (r.id.as_str(), i))
+        .collect();
+    let walls: BTreeMap<&str, &HouseWall> =
+        house.walls.iter().map(|w| (w.id.as_str(), w)).collect();
     let mut doors = Vec::new();
     for d in &house.doors {
         if d.room0 == d.room1 {
             continue; // an exterior door
         }
-        let (Some(&r0), Some(&r1)) = (room_index.get(d.room0.as_str()), room_index.get(d.room1.as_str())) else {
-            return Err(bad(format!("door {} joins unknown rooms {} and {}", d.id, d.room0, d.room1)));
+        let (Some(&r0), Some(&r1)) = (
+            room_index.get(d.room0.as_str()),
+            room_index.get(d.room1.as_str()),
+        ) else {
+            return Err(bad(format!(
+                "door {} joins unknown rooms {} and {}",
+                d.id, d.room0, d.room1
+            )));
         };
         let (a, b) = walls
             .get(d.wall0.as_str())
             .and_then(|w| wall_base(w))
             .or_else(|| wall_from_id(&d.wall0))
-            .ok_or_else(|| bad(format!("door {} is on wall {}, which is missing", d.id, d.wall0)))?;
+            .ok_or_else(|| {
+                bad(format!(
+                    "door {} is on wall {}, which is missing",
+                    d.id, d.wall0
+                ))
+            })?;
         if d.hole_polygon.len() < 2 {
             return Err(bad(format!("door {} has no hole polygon", d.id)));
         }
         let len = a.distance(b);
         let (ux, uy) = ((b.x - a.x) / len, (b.y - a.y) / len);
-        let (t0, t1) = (d.hole_polygon[0].x.min(d.hole_polygon[1].x), d.hole_polygon[0].x.max(d.hole_polygon[1].x));
+        let (t0, t1) = (
+            d.hole_polygon[0].x.min(d.hole_polygon[1].x),
+            d.hole_polygon[0].x.max(d.hole_polygon[1].x),
+        );
         doors.push(Door {
             id: d.id.clone(),
             rooms: [r0, r1],
@@ -223,10 +270,14 @@ pub fn import_house(house: &House, env_id: &str, source_file: &str, index: usize
     let key = |p: Point2| ((p.x * 1000.0).round() as i64, (p.y * 1000.0).round() as i64);
     let mut wall_keys = BTreeSet::new();
     let mut walls = Vec::new();
-    let mut open_sides: BTreeMap<((i64, i64), (i64, i64)), Vec<(usize, Point2, Point2)>> = BTreeMap::new();
+    let mut open_sides: BTreeMap<SegmentKey, Vec<(usize, Point2, Point2)>> = BTreeMap::new();
     for w in &house.walls {
         let Some((a, b)) = wall_base(w) else { continue };
-        let k = if key(a) < key(b) { (key(a), key(b)) } else { (key(b), key(a)) };
+        let k = if key(a) < key(b) {
+            (key(a), key(b))
+        } else {
+            (key(b), key(a))
+        };
         if w.empty {
             if let Some(&r) = w.room_id.as_deref().and_then(|r| room_index.get(r)) {
                 open_sides.entry(k).or_default().push((r, a, b));
@@ -336,9 +387,19 @@ pub fn import(path: &Path, index: usize, task_seed: u64) -> Result<(Environment,
     let house = read_house(path, index)?;
     let stem = path
         .file_name()
-        .map(|s| s.to_string_lossy().split('.').next().unwrap_or("house").to_string())
+        .map(|s| {
+            s.to_string_lossy()
+                .split('.')
+                .next()
+                .unwrap_or("house")
+                .to_string()
+        })
         .unwrap_or_else(|| "house".into());
-    let id = if index == 0 { format!("procthor-{stem}") } else { format!("procthor-{stem}-{index}") };
+    let id = if index == 0 {
+        format!("procthor-{stem}")
+    } else {
+        format!("procthor-{stem}-{index}")
+    };
     import_house(&house, &id, &path.to_string_lossy(), index, task_seed)
 }
 
@@ -360,7 +421,12 @@ fn room_at(rooms: &[Room], p: Point2) -> usize {
 
 /// A rectangle of at least `size` around `center`, rotated by `rotation_deg`, grown (in its own
 /// frame) to cover the floor positions of the children resting on it.
-fn covering_footprint(center: Point2, size: (f64, f64), rotation_deg: f64, children: &[HouseObject]) -> Vec<Point2> {
+fn covering_footprint(
+    center: Point2,
+    size: (f64, f64),
+    rotation_deg: f64,
+    children: &[HouseObject],
+) -> Vec<Point2> {
     let (s, c) = rotation_deg.to_radians().sin_cos();
     let (mut hw, mut hd) = (size.0 / 2.0, size.1 / 2.0);
     for ch in children {

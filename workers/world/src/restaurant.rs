@@ -67,7 +67,8 @@ const fn item(
     scales: bool,
     flags: [bool; 9],
 ) -> ItemKind {
-    let [pickable, washable, fillable, jar, container, slicable, spread, spreadable, liquid] = flags;
+    let [pickable, washable, fillable, jar, container, slicable, spread, spreadable, liquid] =
+        flags;
     ItemKind {
         category,
         attributes: ObjectAttributes {
@@ -90,35 +91,185 @@ const fn item(
 // Flags: pickable, washable, fillable, jar, container, slicable, spread, spreadable, liquid.
 /// The authors' 12 items (`../shared/data/restaurant/movables.json`) as 8 categories.
 const BASE_ITEMS: [ItemKind; 8] = [
-    item("bowl", "dishshelf", 1, true, [true, true, false, false, true, false, false, false, false]),
-    item("mug", "cupshelf", 2, true, [true, true, true, false, false, false, false, false, false]),
-    item("jar", "fountain", 2, true, [true, false, true, true, false, false, false, false, false]),
-    item("orangespread", "spreadshelf", 1, false, [true, false, false, false, false, false, true, false, false]),
-    item("knife", "cutleryshelf", 1, true, [true, true, false, false, false, false, false, false, false]),
-    item("cup", "cupshelf", 2, true, [true, true, true, false, false, false, false, false, false]),
-    item("coffeegrinds", "coffeeshelf", 1, false, [true, false, false, false, false, false, false, false, false]),
-    item("bread", "breadshelf", 1, false, [true, false, false, false, false, false, false, true, false]),
+    item(
+        "bowl",
+        "dishshelf",
+        1,
+        true,
+        [true, true, false, false, true, false, false, false, false],
+    ),
+    item(
+        "mug",
+        "cupshelf",
+        2,
+        true,
+        [true, true, true, false, false, false, false, false, false],
+    ),
+    item(
+        "jar",
+        "fountain",
+        2,
+        true,
+        [true, false, true, true, false, false, false, false, false],
+    ),
+    item(
+        "orangespread",
+        "spreadshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, true, false, false],
+    ),
+    item(
+        "knife",
+        "cutleryshelf",
+        1,
+        true,
+        [true, true, false, false, false, false, false, false, false],
+    ),
+    item(
+        "cup",
+        "cupshelf",
+        2,
+        true,
+        [true, true, true, false, false, false, false, false, false],
+    ),
+    item(
+        "coffeegrinds",
+        "coffeeshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, false, false, false],
+    ),
+    item(
+        "bread",
+        "breadshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, false, true, false],
+    ),
 ];
 /// The apple is listed apart so that the 12 authors' items keep their order in ids.
-const APPLE: ItemKind = item("apple", "countertop", 1, false, [true, false, false, false, false, true, false, false, false]);
+const APPLE: ItemKind = item(
+    "apple",
+    "countertop",
+    1,
+    false,
+    [true, false, false, false, false, true, false, false, false],
+);
 /// Further categories, added in this order by `extra_categories` (up to 25 in all).
 const EXTRA_ITEMS: [ItemKind; 16] = [
-    item("plate", "dishshelf", 1, true, [true, true, false, false, true, false, false, false, false]),
-    item("fork", "cutleryshelf", 1, true, [true, true, false, false, false, false, false, false, false]),
-    item("spoon", "cutleryshelf", 1, true, [true, true, false, false, false, false, false, false, false]),
-    item("glass", "cupshelf", 1, true, [true, true, true, false, false, false, false, false, false]),
-    item("banana", "countertop", 1, false, [true, false, false, false, false, true, false, false, false]),
-    item("orange", "countertop", 1, false, [true, false, false, false, false, true, false, false, false]),
-    item("butter", "spreadshelf", 1, false, [true, false, false, false, false, false, true, false, false]),
-    item("jam", "spreadshelf", 1, false, [true, false, false, false, false, false, true, false, false]),
-    item("bagel", "breadshelf", 1, false, [true, false, false, false, false, false, false, true, false]),
-    item("milk", "coffeeshelf", 1, false, [true, false, false, false, false, false, false, false, true]),
-    item("sugarjar", "coffeeshelf", 1, false, [true, false, false, false, false, false, false, false, false]),
-    item("teapot", "cupshelf", 1, false, [true, true, true, false, false, false, false, false, false]),
-    item("tray", "dishshelf", 1, false, [true, true, false, false, false, false, false, false, false]),
-    item("saucer", "dishshelf", 1, true, [true, true, false, false, false, false, false, false, false]),
-    item("napkin", "cutleryshelf", 1, false, [true, false, false, false, false, false, false, false, false]),
-    item("pitcher", "fountain", 1, false, [true, true, true, false, false, false, false, false, false]),
+    item(
+        "plate",
+        "dishshelf",
+        1,
+        true,
+        [true, true, false, false, true, false, false, false, false],
+    ),
+    item(
+        "fork",
+        "cutleryshelf",
+        1,
+        true,
+        [true, true, false, false, false, false, false, false, false],
+    ),
+    item(
+        "spoon",
+        "cutleryshelf",
+        1,
+        true,
+        [true, true, false, false, false, false, false, false, false],
+    ),
+    item(
+        "glass",
+        "cupshelf",
+        1,
+        true,
+        [true, true, true, false, false, false, false, false, false],
+    ),
+    item(
+        "banana",
+        "countertop",
+        1,
+        false,
+        [true, false, false, false, false, true, false, false, false],
+    ),
+    item(
+        "orange",
+        "countertop",
+        1,
+        false,
+        [true, false, false, false, false, true, false, false, false],
+    ),
+    item(
+        "butter",
+        "spreadshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, true, false, false],
+    ),
+    item(
+        "jam",
+        "spreadshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, true, false, false],
+    ),
+    item(
+        "bagel",
+        "breadshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, false, true, false],
+    ),
+    item(
+        "milk",
+        "coffeeshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, false, false, true],
+    ),
+    item(
+        "sugarjar",
+        "coffeeshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, false, false, false],
+    ),
+    item(
+        "teapot",
+        "cupshelf",
+        1,
+        false,
+        [true, true, true, false, false, false, false, false, false],
+    ),
+    item(
+        "tray",
+        "dishshelf",
+        1,
+        false,
+        [true, true, false, false, false, false, false, false, false],
+    ),
+    item(
+        "saucer",
+        "dishshelf",
+        1,
+        true,
+        [true, true, false, false, false, false, false, false, false],
+    ),
+    item(
+        "napkin",
+        "cutleryshelf",
+        1,
+        false,
+        [true, false, false, false, false, false, false, false, false],
+    ),
+    item(
+        "pitcher",
+        "fountain",
+        1,
+        false,
+        [true, true, true, false, false, false, false, false, false],
+    ),
 ];
 
 /// Movable categories with no extras: the authors' 12 items come in 9 categories.
@@ -165,7 +316,10 @@ impl RestaurantSettings {
             )));
         }
         if self.copies == 0 || self.copies > 16 {
-            return Err(WorldError::Generation(format!("copies must be 1..=16, got {}", self.copies)));
+            return Err(WorldError::Generation(format!(
+                "copies must be 1..=16, got {}",
+                self.copies
+            )));
         }
         if self.extra_categories as usize > EXTRA_ITEMS.len() {
             return Err(WorldError::Generation(format!(
@@ -211,18 +365,28 @@ pub fn load_layouts(path: &Path) -> Result<Vec<Layout>> {
         .enumerate()
         .map(|(i, rooms)| {
             if rooms.len() != 2 {
-                return Err(bad(format!("layout {i} has {} polygons, expected 2 (kitchen, serving room)", rooms.len())));
+                return Err(bad(format!(
+                    "layout {i} has {} polygons, expected 2 (kitchen, serving room)",
+                    rooms.len()
+                )));
             }
             let mut polys = rooms.into_iter().map(|poly| {
-                poly.into_iter().map(|p| Point2::new(p.x, p.z)).collect::<Vec<_>>()
+                poly.into_iter()
+                    .map(|p| Point2::new(p.x, p.z))
+                    .collect::<Vec<_>>()
             });
-            let (kitchen, serving) = (polys.next().unwrap_or_default(), polys.next().unwrap_or_default());
+            let (kitchen, serving) = (
+                polys.next().unwrap_or_default(),
+                polys.next().unwrap_or_default(),
+            );
             for (name, poly) in [("kitchen", &kitchen), ("serving room", &serving)] {
                 if poly.len() < 3 || polygon_area(poly) < 1.0 {
                     return Err(bad(format!("layout {i}: the {name} polygon is degenerate")));
                 }
                 if poly.iter().any(|p| !p.x.is_finite() || !p.y.is_finite()) {
-                    return Err(bad(format!("layout {i}: the {name} polygon has a non-finite point")));
+                    return Err(bad(format!(
+                        "layout {i}: the {name} polygon has a non-finite point"
+                    )));
                 }
             }
             Ok(Layout { kitchen, serving })
@@ -247,7 +411,11 @@ pub enum LayoutSource<'a> {
 const ATTEMPTS: u64 = 24;
 
 /// Generates a restaurant from `seed`; the same inputs give the same environment.
-pub fn generate(seed: u64, settings: RestaurantSettings, layouts: LayoutSource<'_>) -> Result<Environment> {
+pub fn generate(
+    seed: u64,
+    settings: RestaurantSettings,
+    layouts: LayoutSource<'_>,
+) -> Result<Environment> {
     settings.check()?;
     let settings_json = serde_json::to_value(settings).expect("settings serialise");
     let mut last_error = None;
@@ -376,7 +544,9 @@ fn furnish(
     let wall = s.distance(e);
     let width = DOOR_WIDTH.min(wall - 0.3);
     if width < 0.8 {
-        return Err(WorldError::Generation(format!("shared wall of {wall:.2} m is too short for a door")));
+        return Err(WorldError::Generation(format!(
+            "shared wall of {wall:.2} m is too short for a door"
+        )));
     }
     let mid = Point2::new((s.x + e.x) / 2.0, (s.y + e.y) / 2.0);
     let (ux, uy) = ((e.x - s.x) / wall, (e.y - s.y) / wall);
@@ -403,8 +573,19 @@ fn furnish(
         sizes.push((w, d));
     }
     for (k, (category, attributes)) in KITCHEN.iter().enumerate() {
-        let fp = place(rng, &layout.kitchen, sizes[k], Placement::AgainstWall, &taken, CONTAINER_GAP, &keep_clear, 400)
-            .ok_or_else(|| WorldError::Generation(format!("cannot fit the {category} in the kitchen")))?;
+        let fp = place(
+            rng,
+            &layout.kitchen,
+            sizes[k],
+            Placement::AgainstWall,
+            &taken,
+            CONTAINER_GAP,
+            &keep_clear,
+            400,
+        )
+        .ok_or_else(|| {
+            WorldError::Generation(format!("cannot fit the {category} in the kitchen"))
+        })?;
         taken.push(fp.clone());
         containers.push(ContainerDraft {
             id: format!("{category}|0"),
@@ -417,9 +598,35 @@ fn furnish(
     }
     for t in 0..settings.serving_tables as usize {
         let size = sizes[KITCHEN.len() + t];
-        let fp = place(rng, &layout.serving, size, Placement::FreeStanding, &taken, 1.0, &keep_clear, 400)
-            .or_else(|| place(rng, &layout.serving, size, Placement::AgainstWall, &taken, CONTAINER_GAP + 0.4, &keep_clear, 400))
-            .ok_or_else(|| WorldError::Generation(format!("cannot fit serving table {} of {}", t + 1, settings.serving_tables)))?;
+        let fp = place(
+            rng,
+            &layout.serving,
+            size,
+            Placement::FreeStanding,
+            &taken,
+            1.0,
+            &keep_clear,
+            400,
+        )
+        .or_else(|| {
+            place(
+                rng,
+                &layout.serving,
+                size,
+                Placement::AgainstWall,
+                &taken,
+                CONTAINER_GAP + 0.4,
+                &keep_clear,
+                400,
+            )
+        })
+        .ok_or_else(|| {
+            WorldError::Generation(format!(
+                "cannot fit serving table {} of {}",
+                t + 1,
+                settings.serving_tables
+            ))
+        })?;
         taken.push(fp.clone());
         containers.push(ContainerDraft {
             id: format!("servingtable|{}", t + 1),
@@ -518,7 +725,8 @@ mod tests {
 
     #[test]
     fn shared_wall_of_adjacent_rectangles() {
-        let (s, e) = longest_shared_wall(&rect(0.0, 0.0, 4.0, 6.0), &rect(4.0, 1.0, 8.0, 5.0)).unwrap();
+        let (s, e) =
+            longest_shared_wall(&rect(0.0, 0.0, 4.0, 6.0), &rect(4.0, 1.0, 8.0, 5.0)).unwrap();
         assert!((s.distance(e) - 4.0).abs() < 1e-9);
         assert!((s.x - 4.0).abs() < 1e-9 && (e.x - 4.0).abs() < 1e-9);
     }

@@ -10,7 +10,16 @@ use foresight_schema::{
 
 /// Attribute bits of restaurant nodes, in bit order (the authors' ten flags).
 pub const RESTAURANT_ATTRIBUTES: [&str; 10] = [
-    "is-liquid", "pickable", "spreadable", "spread", "fillable", "dirty", "container", "jar", "slicable", "filled",
+    "is-liquid",
+    "pickable",
+    "spreadable",
+    "spread",
+    "fillable",
+    "dirty",
+    "container",
+    "jar",
+    "slicable",
+    "filled",
 ];
 /// Attribute bits of home nodes (the paper's home graphs carry one flag).
 pub const HOME_ATTRIBUTES: [&str; 1] = ["pickable"];
@@ -57,11 +66,23 @@ fn object_bits(domain: Domain, o: &MovableObject, dirty: bool, filled: bool) -> 
     let a = o.attributes;
     let flags: Vec<bool> = match domain {
         Domain::Restaurant => vec![
-            a.liquid, a.pickable, a.spreadable, a.spread, a.fillable, dirty, a.container, a.jar, a.slicable, filled,
+            a.liquid,
+            a.pickable,
+            a.spreadable,
+            a.spread,
+            a.fillable,
+            dirty,
+            a.container,
+            a.jar,
+            a.slicable,
+            filled,
         ],
         Domain::Home => vec![a.pickable],
     };
-    flags.iter().enumerate().fold(0, |bits, (i, &f)| bits | (u32::from(f) << i))
+    flags
+        .iter()
+        .enumerate()
+        .fold(0, |bits, (i, &f)| bits | (u32::from(f) << i))
 }
 
 /// The scene graph of `state` in `env`. Positions are in grid units (metres / cell size).
@@ -71,8 +92,16 @@ pub fn scene_graph(env: &Environment, state: &State) -> SceneGraph {
     let mut edges = Vec::new();
     let link = |nodes: &Vec<Node>, edges: &mut Vec<Edge>, a: usize, b: usize| {
         let d = edge_distance_attribute(nodes[a].position, nodes[b].position);
-        edges.push(Edge { source: a as u32, target: b as u32, distance: d });
-        edges.push(Edge { source: b as u32, target: a as u32, distance: d });
+        edges.push(Edge {
+            source: a as u32,
+            target: b as u32,
+            distance: d,
+        });
+        edges.push(Edge {
+            source: b as u32,
+            target: a as u32,
+            distance: d,
+        });
     };
     let (lo, hi) = bounding_box(env.rooms.iter().flat_map(|r| r.polygon.iter().copied()))
         .unwrap_or((Point2::new(0.0, 0.0), Point2::new(0.0, 0.0)));
@@ -96,7 +125,12 @@ pub fn scene_graph(env: &Environment, state: &State) -> SceneGraph {
         link(&nodes, &mut edges, 0, i);
     }
     for d in &env.doors {
-        link(&nodes, &mut edges, room_base + d.rooms[0], room_base + d.rooms[1]);
+        link(
+            &nodes,
+            &mut edges,
+            room_base + d.rooms[0],
+            room_base + d.rooms[1],
+        );
     }
     let container_base = nodes.len();
     for c in &env.containers {
@@ -154,7 +188,10 @@ pub fn scene_graph(env: &Environment, state: &State) -> SceneGraph {
         schema_version: SCHEMA_VERSION,
         domain: env.domain,
         attribute_names: match env.domain {
-            Domain::Restaurant => RESTAURANT_ATTRIBUTES.iter().map(|s| s.to_string()).collect(),
+            Domain::Restaurant => RESTAURANT_ATTRIBUTES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
             Domain::Home => HOME_ATTRIBUTES.iter().map(|s| s.to_string()).collect(),
         },
         nodes,

@@ -3,7 +3,9 @@
 //! dirty with p = 0.5; jars full of water with p = 0.5; robot at its start, hand free).
 use crate::error::{Result, WorldError};
 use crate::rng::derived_rng;
-use foresight_schema::{Contents, Domain, Environment, Location, ObjectLocation, ObjectState, State, SCHEMA_VERSION};
+use foresight_schema::{
+    Contents, Domain, Environment, Location, ObjectLocation, ObjectState, State, SCHEMA_VERSION,
+};
 use rand::Rng;
 
 /// Probability that a washable restaurant item starts dirty.
@@ -56,7 +58,8 @@ pub fn random_state(env: &Environment, seed: u64) -> Result<State> {
         load[c] += 1;
         let restaurant = env.domain == Domain::Restaurant;
         let dirty = restaurant && o.attributes.washable && rng.random_bool(DIRTY_PROBABILITY);
-        let filled_with = (restaurant && o.attributes.jar && rng.random_bool(JAR_FULL_PROBABILITY)).then_some(Contents::Water);
+        let filled_with = (restaurant && o.attributes.jar && rng.random_bool(JAR_FULL_PROBABILITY))
+            .then_some(Contents::Water);
         objects.push(ObjectState {
             location: ObjectLocation::In(c),
             dirty,

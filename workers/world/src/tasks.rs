@@ -89,18 +89,30 @@ pub fn generate(env: &Environment, seed: u64) -> TaskDistribution {
 
 fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
     let containers = &env.containers;
-    let has = |f: &dyn Fn(&foresight_schema::ContainerAttributes) -> bool| containers.iter().any(|c| f(&c.attributes));
+    let has = |f: &dyn Fn(&foresight_schema::ContainerAttributes) -> bool| {
+        containers.iter().any(|c| f(&c.attributes))
+    };
     let water = has(&|a| a.water_source);
     let coffee_machine = has(&|a| a.coffee_machine);
     let dishwasher = has(&|a| a.dishwasher);
     let prep = has(&|a| a.prep_surface);
     let objects = &env.objects;
-    let any_obj = |f: &dyn Fn(&foresight_schema::ObjectAttributes) -> bool| objects.iter().any(|o| f(&o.attributes));
+    let any_obj = |f: &dyn Fn(&foresight_schema::ObjectAttributes) -> bool| {
+        objects.iter().any(|o| f(&o.attributes))
+    };
     let coffee_grinds = objects.iter().any(|o| o.category == "coffeegrinds");
     let knife = objects.iter().any(|o| o.category == "knife");
-    let tables: Vec<&foresight_schema::Container> = containers.iter().filter(|c| c.attributes.serving).collect();
-    let servable: Vec<&foresight_schema::MovableObject> =
-        objects.iter().filter(|o| o.attributes.fillable && !o.attributes.jar && o.category != "teapot" && o.category != "pitcher").collect();
+    let tables: Vec<&foresight_schema::Container> =
+        containers.iter().filter(|c| c.attributes.serving).collect();
+    let servable: Vec<&foresight_schema::MovableObject> = objects
+        .iter()
+        .filter(|o| {
+            o.attributes.fillable
+                && !o.attributes.jar
+                && o.category != "teapot"
+                && o.category != "pitcher"
+        })
+        .collect();
 
     let mut serve_water = Vec::new();
     let mut serve_coffee = Vec::new();
@@ -135,7 +147,10 @@ fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
                 Goal::Exists {
                     var: "?b".into(),
                     category: Some("bowl".into()),
-                    body: Box::new(Goal::And(vec![at("?b", &t.id), filled("?b", Contents::Fruit)])),
+                    body: Box::new(Goal::And(vec![
+                        at("?b", &t.id),
+                        filled("?b", Contents::Fruit),
+                    ])),
                 },
             ));
         }
@@ -148,7 +163,10 @@ fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
                 Goal::Exists {
                     var: "?s".into(),
                     category: Some("bread".into()),
-                    body: Box::new(Goal::And(vec![at("?s", &t.id), filled("?s", Contents::Spread)])),
+                    body: Box::new(Goal::And(vec![
+                        at("?s", &t.id),
+                        filled("?s", Contents::Spread),
+                    ])),
                 },
             ));
         }
@@ -160,7 +178,9 @@ fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
                 TaskType::Clean,
                 format!("clean/{}", o.id),
                 format!("clean {}", o.id),
-                Goal::Not(Box::new(Goal::Atom(Atom::Dirty { object: o.id.clone() }))),
+                Goal::Not(Box::new(Goal::Atom(Atom::Dirty {
+                    object: o.id.clone(),
+                }))),
             ));
         }
     }
@@ -177,10 +197,15 @@ fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
         }
     }
     let mut clear = Vec::new();
-    for c in containers.iter().filter(|c| c.attributes.serving || c.attributes.prep_surface) {
+    for c in containers
+        .iter()
+        .filter(|c| c.attributes.serving || c.attributes.prep_surface)
+    {
         // Clearing is feasible when every object has somewhere else to go.
         let feasible = objects.iter().all(|o| {
-            o.allowed_containers.iter().any(|&a| containers[a].id != c.id)
+            o.allowed_containers
+                .iter()
+                .any(|&a| containers[a].id != c.id)
         });
         if feasible {
             clear.push(task(
@@ -199,7 +224,8 @@ fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
     for o in objects {
         for &ci in &o.allowed_containers {
             let c = &containers[ci];
-            let appliance = c.attributes.water_source || c.attributes.coffee_machine || c.attributes.dishwasher;
+            let appliance =
+                c.attributes.water_source || c.attributes.coffee_machine || c.attributes.dishwasher;
             if Some(ci) == o.home || appliance {
                 continue;
             }
@@ -211,7 +237,16 @@ fn restaurant_groups(env: &Environment) -> Vec<Vec<Task>> {
             ));
         }
     }
-    vec![serve_water, serve_coffee, fruit, sandwich, clean, put_back, clear, pick_place]
+    vec![
+        serve_water,
+        serve_coffee,
+        fruit,
+        sandwich,
+        clean,
+        put_back,
+        clear,
+        pick_place,
+    ]
 }
 
 fn home_groups(env: &Environment) -> Vec<Vec<Task>> {
@@ -223,7 +258,10 @@ fn home_groups(env: &Environment) -> Vec<Vec<Task>> {
                 .iter()
                 .map(|&ci| {
                     let c = &env.containers[ci];
-                    let (obj, rec) = (crate::catalog::generic_name(&o.category), crate::catalog::generic_name(&c.category));
+                    let (obj, rec) = (
+                        crate::catalog::generic_name(&o.category),
+                        crate::catalog::generic_name(&c.category),
+                    );
                     task(
                         TaskType::PlaceObject,
                         format!("place/{}/{}", o.id, c.id),
@@ -248,7 +286,8 @@ mod tests {
         for t in &env.tasks.tasks {
             assert_eq!(t.weight, t.task.task_type.default_weight());
         }
-        let kinds: std::collections::BTreeSet<_> = env.tasks.tasks.iter().map(|t| t.task.task_type).collect();
+        let kinds: std::collections::BTreeSet<_> =
+            env.tasks.tasks.iter().map(|t| t.task.task_type).collect();
         assert_eq!(kinds.len(), 8, "{kinds:?}");
     }
 }
