@@ -101,19 +101,19 @@ pub struct GenerateArgs {
     #[arg(long)]
     pub seed: u64,
     /// Homes: number of rooms (1–14); drawn from the seed when absent.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=14))]
     pub rooms: Option<u32>,
     /// Restaurants: sample the floor plan from a layout file in the authors' format.
     #[arg(long)]
     pub layouts: Option<PathBuf>,
-    /// Restaurants: number of serving tables (default 3).
-    #[arg(long)]
+    /// Restaurants: number of serving tables (1–64, default 3).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub tables: Option<u32>,
-    /// Restaurants: copies of cups, mugs, bowls, knives, jars... (default 1).
-    #[arg(long)]
+    /// Restaurants: copies of cups, mugs, bowls, knives, jars... (1–16, default 1).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16))]
     pub copies: Option<u32>,
     /// Restaurants: extra item categories beyond the authors' 9 (0–16; 25 categories in all).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=16))]
     pub extra_categories: Option<u32>,
     /// Restaurants: the large-scale preset (8 tables, 3 copies, 25 categories); the other
     /// restaurant flags override its parts.
