@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The whole test suite: formatting, lints, then every unit, property and end-to-end test.
+# Tests read the reference data in ../shared/data (override with FORESIGHT_SHARED=DIR).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ ! -d "${FORESIGHT_SHARED:-../shared}/data" ]; then
+  echo "error: ${FORESIGHT_SHARED:-../shared}/data not found: the tests read the shared reference data there" >&2
+  exit 1
+fi
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -q -- -D warnings
+cargo test --workspace
