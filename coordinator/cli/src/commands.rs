@@ -310,7 +310,12 @@ fn tasks(path: &Path, json: bool) -> Outcome {
                 })
             })
             .collect();
-        let doc = serde_json::json!({"env_id": env.id, "seed": d.seed, "tasks": list});
+        let doc = serde_json::json!({
+            "schema_version": foresight_schema::SCHEMA_VERSION,
+            "env_id": env.id,
+            "seed": d.seed,
+            "tasks": list,
+        });
         return print(&format!(
             "{}\n",
             serde_json::to_string_pretty(&doc).expect("json")

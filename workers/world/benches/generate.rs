@@ -11,10 +11,15 @@ fn generation(c: &mut Criterion) {
         b.iter(|| home::generate(42, HomeSettings { rooms: Some(14) }).unwrap())
     });
     g.bench_function("restaurant-default", |b| {
-        b.iter(|| restaurant::generate(42, RestaurantSettings::default(), LayoutSource::Procedural).unwrap())
+        b.iter(|| {
+            restaurant::generate(42, RestaurantSettings::default(), LayoutSource::Procedural)
+                .unwrap()
+        })
     });
     g.bench_function("restaurant-large", |b| {
-        b.iter(|| restaurant::generate(42, RestaurantSettings::large(), LayoutSource::Procedural).unwrap())
+        b.iter(|| {
+            restaurant::generate(42, RestaurantSettings::large(), LayoutSource::Procedural).unwrap()
+        })
     });
     g.finish();
 }

@@ -466,27 +466,84 @@ fn place_objects(rng: &mut WorldRng, containers: &[ContainerDraft]) -> Vec<Movab
             k += 1;
         }
         for _ in 0..k.min(c.capacity.unwrap_or(u32::MAX) as usize) {
-            let mut pick = rng.random::<f64>() * total;
-            let mut t = choices[0].0;
-            for (name, w) in &choices {
-                t = name;
-                if pick < *w {
-                    break;
-                }
-                pick -= w;
-            }
-            let n = per_type.entry(t.clone()).or_default();
-            objects.push(MovableObject {
-                id: format!("{t}|{ci}|{n}"),
-                category: t.clone(),
-                attributes: object_attributes(t),
-                home: Some(ci),
-                allowed_containers: allowed_for(t, &categories),
-            });
-            *n += 1;
+            add_object(
+                rng,
+                ci,
+                &choices,
+                total,
+                &categories,
+                &mut per_type,
+                &mut objects,
+            );
         }
     }
+    // Small houses get more objects until their placements reach the distribution's minimum
+    // (or every receptacle is full), so that every house has at least 50 tasks where it can.
+    let placements = |objects: &[MovableObject]| {
+        objects
+            .iter()
+            .map(|o| o.allowed_containers.len())
+            .sum::<usize>()
+    };
+    let mut load = vec![0u32; containers.len()];
+    for o in &objects {
+        load[o.home.expect("generated objects have homes")] += 1;
+    }
+    while placements(&objects) < crate::tasks::MIN_TASKS {
+        let open: Vec<usize> = (0..containers.len())
+            .filter(|&ci| {
+                cat.receptacles.contains_key(&containers[ci].category) && load[ci] < HOME_CAPACITY
+            })
+            .collect();
+        if open.is_empty() {
+            break;
+        }
+        let ci = open[rng.random_range(0..open.len())];
+        let entry = &cat.receptacles[&containers[ci].category];
+        let choices: Vec<(&String, f64)> = entry.objects.iter().map(|(k, v)| (k, *v)).collect();
+        let total: f64 = choices.iter().map(|c| c.1).sum();
+        add_object(
+            rng,
+            ci,
+            &choices,
+            total,
+            &categories,
+            &mut per_type,
+            &mut objects,
+        );
+        load[ci] += 1;
+    }
     objects
+}
+
+/// Adds one object on container `ci`, its type drawn by weight from `choices`.
+fn add_object(
+    rng: &mut WorldRng,
+    ci: usize,
+    choices: &[(&String, f64)],
+    total: f64,
+    categories: &[&str],
+    per_type: &mut std::collections::BTreeMap<String, u32>,
+    objects: &mut Vec<MovableObject>,
+) {
+    let mut pick = rng.random::<f64>() * total;
+    let mut t = choices[0].0;
+    for (name, w) in choices {
+        t = name;
+        if pick < *w {
+            break;
+        }
+        pick -= w;
+    }
+    let n = per_type.entry(t.clone()).or_default();
+    objects.push(MovableObject {
+        id: format!("{t}|{ci}|{n}"),
+        category: t.clone(),
+        attributes: object_attributes(t),
+        home: Some(ci),
+        allowed_containers: allowed_for(t, categories),
+    });
+    *n += 1;
 }
 
 #[cfg(test)]

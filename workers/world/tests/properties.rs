@@ -204,6 +204,8 @@ proptest! {
         prop_assert_eq!(env.rooms.len(), rooms as usize);
         prop_assert!(env.doors.len() + 1 >= env.rooms.len());
         prop_assert!(env.containers.iter().all(|c| c.capacity == Some(7)));
+        let n = env.tasks.tasks.len();
+        prop_assert!((50..=200).contains(&n), "{} tasks", n);
         check_env(&env, state_seed, 200);
     }
 }
