@@ -1,0 +1,10 @@
+//! A PDDL planner for foresight's domains.
+//!
+//! [`pddl`] reads domains and problems; [`ground`] turns them into a grounded task once per
+//! set of objects and static facts, reused for every initial state and goal; [`search`] runs
+//! A*, weighted A* and greedy best-first search with the heuristics in [`heuristics`]
+//! (hmax, hadd, FF, LM-cut); [`validate`] simulates plans on the PDDL semantics directly,
+//! independently of grounding; [`plan`] writes plans in Fast Downward's `sas_plan` format.
+#![deny(missing_docs)]
+
+pub mod pddl;
