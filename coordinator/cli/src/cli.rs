@@ -25,6 +25,31 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Solve a PDDL problem (default: A* with LM-cut, optimal).
+    Plan(PlanArgs),
+    /// Check a plan against a domain and problem with the independent validator.
+    Validate {
+        /// Domain file.
+        domain: PathBuf,
+        /// Problem file.
+        problem: PathBuf,
+        /// Plan file (`sas_plan` format: ours or Fast Downward's).
+        plan: PathBuf,
+    },
+    /// Write domain.pddl and problem.pddl for one task of an environment from a state.
+    Pddl {
+        /// Environment file.
+        file: PathBuf,
+        /// Seed of a random state; without it, every object at home.
+        #[arg(long)]
+        state_seed: Option<u64>,
+        /// The task's id (see `foresight tasks`).
+        #[arg(long)]
+        task: String,
+        /// Directory to write the two files into.
+        #[arg(long)]
+        out_dir: PathBuf,
+    },
     /// Print the scene graph of a state (random from --state-seed, else the initial state).
     Graph {
         /// Environment file.
@@ -122,4 +147,55 @@ pub struct GenerateArgs {
     /// Output environment file.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// Search algorithms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SearchArg {
+    /// A* (optimal with an admissible heuristic).
+    Astar,
+    /// Greedy best-first search.
+    Gbfs,
+    /// Weighted A* (`--weight`).
+    Wastar,
+}
+
+/// Heuristics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HeuristicArg {
+    /// Landmark cut (admissible).
+    Lmcut,
+    /// hmax (admissible).
+    Hmax,
+    /// FF relaxed plans (inadmissible, helpful actions).
+    Ff,
+    /// hadd (inadmissible).
+    Add,
+}
+
+/// Flags of `plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// Domain file.
+    pub domain: PathBuf,
+    /// Problem file.
+    pub problem: PathBuf,
+    /// Search algorithm.
+    #[arg(long, value_enum, default_value = "astar")]
+    pub search: SearchArg,
+    /// Heuristic.
+    #[arg(long, value_enum, default_value = "lmcut")]
+    pub heuristic: HeuristicArg,
+    /// Weight of weighted A* (≥ 1).
+    #[arg(long, default_value_t = 2.0)]
+    pub weight: f64,
+    /// Wall-clock limit in seconds.
+    #[arg(long)]
+    pub timeout: Option<f64>,
+    /// Also write the plan to this file.
+    #[arg(long)]
+    pub plan_out: Option<PathBuf>,
+    /// Print one JSON object (outcome, cost, plan, statistics) instead of the plan.
+    #[arg(long)]
+    pub json: bool,
 }

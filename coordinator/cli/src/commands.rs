@@ -13,6 +13,14 @@ use std::path::Path;
 pub enum ExitCode {
     /// A command-line flag is invalid or inconsistent (clap's own errors also exit 2).
     Usage = 2,
+    /// The planning problem has no solution.
+    Unsolvable = 10,
+    /// The plan given to `validate` is not a valid plan.
+    InvalidPlan = 11,
+    /// The planner's time limit passed.
+    Timeout = 20,
+    /// The planner's expansion or memory limit was reached.
+    ResourceLimit = 21,
     /// An input file is missing, unreadable, malformed or inconsistent.
     BadInput = 30,
     /// The environment could not be built (an unreachable location, a layout that cannot fit).
@@ -35,7 +43,7 @@ pub struct Failure {
     pub error: anyhow::Error,
 }
 
-fn fail(code: ExitCode, error: impl Into<anyhow::Error>) -> Failure {
+pub(crate) fn fail(code: ExitCode, error: impl Into<anyhow::Error>) -> Failure {
     Failure {
         code,
         error: error.into(),
@@ -51,7 +59,7 @@ fn world(e: WorldError) -> Failure {
     fail(code, e)
 }
 
-type Outcome = Result<(), Failure>;
+pub(crate) type Outcome = Result<(), Failure>;
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Outcome {
@@ -93,6 +101,22 @@ pub fn run(cli: Cli) -> Outcome {
             path,
         }) => render(&file, &out, state_seed, &path),
         Command::Tasks { file, json } => tasks(&file, json),
+        Command::Plan(args) => crate::planning::plan(args),
+        Command::Validate {
+            domain,
+            problem,
+            plan,
+        } => crate::planning::validate(&domain, &problem, &plan),
+        Command::Pddl {
+            file,
+            state_seed,
+            task,
+            out_dir,
+        } => {
+            let env = load(&file)?;
+            let state = state_of(&env, state_seed)?;
+            crate::planning::pddl(&env, &state, &task, &out_dir)
+        }
         Command::Graph {
             file,
             state_seed,
@@ -155,7 +179,7 @@ fn generate(a: GenerateArgs) -> Outcome {
     write_env(&a.out, &env)
 }
 
-fn ensure_parent(path: &Path) -> Outcome {
+pub(crate) fn ensure_parent(path: &Path) -> Outcome {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create directory {}", dir.display()))
@@ -182,7 +206,7 @@ fn load(path: &Path) -> Result<Environment, Failure> {
     load_environment(path).map_err(world)
 }
 
-fn print(text: &str) -> Outcome {
+pub(crate) fn print(text: &str) -> Outcome {
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())
         .and_then(|_| out.flush())

@@ -7,4 +7,10 @@
 //! independently of grounding; [`plan`] writes plans in Fast Downward's `sas_plan` format.
 #![deny(missing_docs)]
 
+pub mod ground;
+pub mod heuristics;
 pub mod pddl;
+pub mod plan;
+pub mod problem;
+pub mod search;
+pub mod validate;

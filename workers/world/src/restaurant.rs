@@ -666,7 +666,8 @@ fn allowed(kind: &ItemKind, containers: &[ContainerDraft]) -> Vec<usize> {
         .enumerate()
         .filter(|(_, c)| {
             if c.attributes.coffee_machine {
-                a.fillable && !a.jar
+                // Cups and mugs to fill, a jar of water and the grinds to brew with.
+                a.fillable || kind.category == "coffeegrinds"
             } else if c.attributes.dishwasher {
                 a.washable
             } else if c.attributes.water_source {

@@ -140,7 +140,10 @@ pub struct Problem {
 impl Domain {
     /// The parent of a type.
     pub fn parent_of(&self, t: &str) -> Option<&str> {
-        self.types.iter().find(|(n, _)| n == t).map(|(_, p)| p.as_str())
+        self.types
+            .iter()
+            .find(|(n, _)| n == t)
+            .map(|(_, p)| p.as_str())
     }
 
     /// Whether `t` is `ancestor` or derives from it.

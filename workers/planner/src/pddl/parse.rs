@@ -32,7 +32,9 @@ impl Ctx<'_> {
     fn list<'e>(&self, e: &'e SExpr, what: &str) -> Result<&'e [SExpr], ParseError> {
         match e {
             SExpr::List(items, _) => Ok(items),
-            SExpr::Atom(s, p) => self.err(*p, format!("expected {what} in parentheses, found `{s}`")),
+            SExpr::Atom(s, p) => {
+                self.err(*p, format!("expected {what} in parentheses, found `{s}`"))
+            }
         }
     }
 
@@ -46,7 +48,8 @@ impl Ctx<'_> {
     fn name(&self, e: &SExpr, what: &str) -> Result<String, ParseError> {
         let s = self.symbol(e, what)?;
         let ok = s.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
-            && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            && s.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
         if !ok {
             return self.err(e.pos(), format!("`{s}` is not a valid {what}"));
         }
@@ -66,19 +69,32 @@ impl Ctx<'_> {
                 };
                 if let SExpr::List(l, p) = t {
                     let either = l.first().and_then(|x| x.as_atom()) == Some("either");
-                    return self.err(*p, if either { "`either` types are not supported" } else { "expected a type name" });
+                    return self.err(
+                        *p,
+                        if either {
+                            "`either` types are not supported"
+                        } else {
+                            "expected a type name"
+                        },
+                    );
                 }
                 let t = self.name(t, "type name")?;
                 if pending.is_empty() {
                     return self.err(items[i].pos(), "`-` with no names before it");
                 }
-                out.extend(pending.drain(..).map(|name| Typed { name, type_name: t.clone() }));
+                out.extend(pending.drain(..).map(|name| Typed {
+                    name,
+                    type_name: t.clone(),
+                }));
                 i += 2;
                 continue;
             }
             if vars {
                 let Some(v) = s.strip_prefix('?') else {
-                    return self.err(items[i].pos(), format!("expected a variable `?name`, found `{s}`"));
+                    return self.err(
+                        items[i].pos(),
+                        format!("expected a variable `?name`, found `{s}`"),
+                    );
                 };
                 if v.is_empty() {
                     return self.err(items[i].pos(), "empty variable name");
@@ -89,7 +105,10 @@ impl Ctx<'_> {
             }
             i += 1;
         }
-        out.extend(pending.into_iter().map(|name| Typed { name, type_name: "object".into() }));
+        out.extend(pending.into_iter().map(|name| Typed {
+            name,
+            type_name: "object".into(),
+        }));
         Ok(out)
     }
 
@@ -106,8 +125,15 @@ impl Ctx<'_> {
             return self.err(pos, "empty formula `()`");
         };
         let predicate = self.name(head, "predicate name")?;
-        let args = items[1..].iter().map(|a| self.term(a)).collect::<Result<_, _>>()?;
-        Ok(Atom { predicate, args, pos })
+        let args = items[1..]
+            .iter()
+            .map(|a| self.term(a))
+            .collect::<Result<_, _>>()?;
+        Ok(Atom {
+            predicate,
+            args,
+            pos,
+        })
     }
 
     fn condition(&self, e: &SExpr) -> Result<Condition, ParseError> {
@@ -119,19 +145,33 @@ impl Ctx<'_> {
             if args.len() == n {
                 Ok(())
             } else {
-                self.err(pos, format!("`{head}` takes {n} argument(s), found {}", args.len()))
+                self.err(
+                    pos,
+                    format!("`{head}` takes {n} argument(s), found {}", args.len()),
+                )
             }
         };
         Ok(match head {
-            "and" => Condition::And(args.iter().map(|a| self.condition(a)).collect::<Result<_, _>>()?),
-            "or" => Condition::Or(args.iter().map(|a| self.condition(a)).collect::<Result<_, _>>()?),
+            "and" => Condition::And(
+                args.iter()
+                    .map(|a| self.condition(a))
+                    .collect::<Result<_, _>>()?,
+            ),
+            "or" => Condition::Or(
+                args.iter()
+                    .map(|a| self.condition(a))
+                    .collect::<Result<_, _>>()?,
+            ),
             "not" => {
                 arity(1)?;
                 Condition::Not(Box::new(self.condition(&args[0])?))
             }
             "imply" => {
                 arity(2)?;
-                Condition::Imply(Box::new(self.condition(&args[0])?), Box::new(self.condition(&args[1])?))
+                Condition::Imply(
+                    Box::new(self.condition(&args[0])?),
+                    Box::new(self.condition(&args[1])?),
+                )
             }
             "exists" | "forall" => {
                 arity(2)?;
@@ -160,7 +200,11 @@ impl Ctx<'_> {
         let head = items.first().and_then(|h| h.as_atom()).unwrap_or("");
         let args = items.get(1..).unwrap_or(&[]);
         Ok(match head {
-            "and" => Effect::And(args.iter().map(|a| self.effect(a)).collect::<Result<_, _>>()?),
+            "and" => Effect::And(
+                args.iter()
+                    .map(|a| self.effect(a))
+                    .collect::<Result<_, _>>()?,
+            ),
             "not" => {
                 if args.len() != 1 {
                     return self.err(pos, "`not` takes 1 argument");
@@ -187,12 +231,20 @@ impl Ctx<'_> {
                 let expr = match &args[1] {
                     SExpr::Atom(s, p) => match s.parse::<i64>() {
                         Ok(n) if n >= 0 => CostExpr::Number(n),
-                        _ => return self.err(*p, format!("cost `{s}` is not a non-negative integer")),
+                        _ => {
+                            return self
+                                .err(*p, format!("cost `{s}` is not a non-negative integer"))
+                        }
                     },
                     SExpr::List(l, p) => {
-                        let Some(f) = l.first() else { return self.err(*p, "empty cost expression") };
+                        let Some(f) = l.first() else {
+                            return self.err(*p, "empty cost expression");
+                        };
                         let name = self.name(f, "function name")?;
-                        let terms = l[1..].iter().map(|t| self.term(t)).collect::<Result<_, _>>()?;
+                        let terms = l[1..]
+                            .iter()
+                            .map(|t| self.term(t))
+                            .collect::<Result<_, _>>()?;
                         CostExpr::Function(name, terms, *p)
                     }
                 };
@@ -263,7 +315,9 @@ pub fn parse_domain(file: &str, text: &str) -> Result<Domain, ParseError> {
             ":predicates" => {
                 for p in rest {
                     let l = cx.list(p, "a predicate declaration")?;
-                    let Some(n) = l.first() else { return cx.err(p.pos(), "empty predicate declaration") };
+                    let Some(n) = l.first() else {
+                        return cx.err(p.pos(), "empty predicate declaration");
+                    };
                     d.predicates.push(PredicateDecl {
                         name: cx.name(n, "predicate name")?,
                         parameters: cx.typed_list(&l[1..], true)?,
@@ -278,7 +332,9 @@ pub fn parse_domain(file: &str, text: &str) -> Result<Domain, ParseError> {
                         continue;
                     }
                     let l = cx.list(&rest[i], "a function declaration")?;
-                    let Some(n) = l.first() else { return cx.err(rest[i].pos(), "empty function declaration") };
+                    let Some(n) = l.first() else {
+                        return cx.err(rest[i].pos(), "empty function declaration");
+                    };
                     let name = cx.name(n, "function name")?;
                     if name != "total-cost" {
                         d.functions.push(PredicateDecl {
@@ -299,7 +355,9 @@ pub fn parse_domain(file: &str, text: &str) -> Result<Domain, ParseError> {
 }
 
 fn parse_action(cx: &Ctx, s: &[SExpr], pos: Pos) -> Result<Action, ParseError> {
-    let Some(n) = s.get(1) else { return cx.err(pos, "action without a name") };
+    let Some(n) = s.get(1) else {
+        return cx.err(pos, "action without a name");
+    };
     let name = cx.name(n, "action name")?;
     let mut a = Action {
         name,
@@ -315,7 +373,9 @@ fn parse_action(cx: &Ctx, s: &[SExpr], pos: Pos) -> Result<Action, ParseError> {
             return cx.err(s[i].pos(), format!("`{key}` has no value"));
         };
         match key {
-            ":parameters" => a.parameters = cx.typed_list(cx.list(value, "a parameter list")?, true)?,
+            ":parameters" => {
+                a.parameters = cx.typed_list(cx.list(value, "a parameter list")?, true)?
+            }
             ":precondition" => {
                 a.precondition = if value.as_list().is_some_and(|l| l.is_empty()) {
                     Condition::And(Vec::new())
@@ -333,10 +393,21 @@ fn parse_action(cx: &Ctx, s: &[SExpr], pos: Pos) -> Result<Action, ParseError> {
 
 /// Checks every atom names a declared predicate with the right arity and every variable is bound.
 fn check_domain(cx: &Ctx, d: &Domain) -> Result<(), ParseError> {
-    let arity = |p: &str| d.predicates.iter().find(|x| x.name == p).map(|x| x.parameters.len());
-    fn atoms_c<'a>(c: &'a Condition, bound: &mut Vec<String>, out: &mut Vec<(&'a Atom, Vec<String>)>) {
+    let arity = |p: &str| {
+        d.predicates
+            .iter()
+            .find(|x| x.name == p)
+            .map(|x| x.parameters.len())
+    };
+    fn atoms_c<'a>(
+        c: &'a Condition,
+        bound: &mut Vec<String>,
+        out: &mut Vec<(&'a Atom, Vec<String>)>,
+    ) {
         match c {
-            Condition::And(cs) | Condition::Or(cs) => cs.iter().for_each(|c| atoms_c(c, bound, out)),
+            Condition::And(cs) | Condition::Or(cs) => {
+                cs.iter().for_each(|c| atoms_c(c, bound, out))
+            }
             Condition::Not(c) => atoms_c(c, bound, out),
             Condition::Imply(a, b) => {
                 atoms_c(a, bound, out);
@@ -372,16 +443,34 @@ fn check_domain(cx: &Ctx, d: &Domain) -> Result<(), ParseError> {
         atoms_e(&a.effect, &mut bound, &mut atoms);
         for (atom, vars) in atoms {
             match arity(&atom.predicate) {
-                None => return cx.err(atom.pos, format!("undeclared predicate `{}` in action `{}`", atom.predicate, a.name)),
+                None => {
+                    return cx.err(
+                        atom.pos,
+                        format!(
+                            "undeclared predicate `{}` in action `{}`",
+                            atom.predicate, a.name
+                        ),
+                    )
+                }
                 Some(n) if n != atom.args.len() => {
-                    return cx.err(atom.pos, format!("`{}` takes {n} argument(s), given {}", atom.predicate, atom.args.len()))
+                    return cx.err(
+                        atom.pos,
+                        format!(
+                            "`{}` takes {n} argument(s), given {}",
+                            atom.predicate,
+                            atom.args.len()
+                        ),
+                    )
                 }
                 _ => {}
             }
             for t in &atom.args {
                 match t {
                     Term::Var(v) if !vars.contains(v) => {
-                        return cx.err(atom.pos, format!("variable `?{v}` is not a parameter of `{}`", a.name))
+                        return cx.err(
+                            atom.pos,
+                            format!("variable `?{v}` is not a parameter of `{}`", a.name),
+                        )
                     }
                     Term::Const(c) if !d.constants.iter().any(|k| &k.name == c) => {
                         return cx.err(atom.pos, format!("`{c}` is not a declared constant"))
@@ -416,7 +505,9 @@ pub fn parse_problem(file: &str, text: &str) -> Result<Problem, ParseError> {
         let rest = &s[1.min(s.len())..];
         match key {
             ":domain" => {
-                let Some(n) = rest.first() else { return cx.err(section.pos(), "`:domain` needs a name") };
+                let Some(n) = rest.first() else {
+                    return cx.err(section.pos(), "`:domain` needs a name");
+                };
                 p.domain = cx.name(n, "domain name")?;
             }
             ":requirements" => {}
@@ -429,15 +520,23 @@ pub fn parse_problem(file: &str, text: &str) -> Result<Problem, ParseError> {
                             return cx.err(f.pos(), "`(= (f ...) value)` takes 2 arguments");
                         }
                         let fl = cx.list(&l[1], "a function term")?;
-                        let Some(fname) = fl.first() else { return cx.err(l[1].pos(), "empty function term") };
+                        let Some(fname) = fl.first() else {
+                            return cx.err(l[1].pos(), "empty function term");
+                        };
                         let fname = cx.name(fname, "function name")?;
-                        let args = fl[1..].iter().map(|a| cx.name(a, "object name")).collect::<Result<Vec<_>, _>>()?;
+                        let args = fl[1..]
+                            .iter()
+                            .map(|a| cx.name(a, "object name"))
+                            .collect::<Result<Vec<_>, _>>()?;
                         let v = cx.symbol(&l[2], "a number")?;
                         let Ok(value) = v.parse::<f64>() else {
                             return cx.err(l[2].pos(), format!("`{v}` is not a number"));
                         };
                         if value < 0.0 || value.fract() != 0.0 {
-                            return cx.err(l[2].pos(), format!("`{v}`: action costs must be non-negative integers"));
+                            return cx.err(
+                                l[2].pos(),
+                                format!("`{v}`: action costs must be non-negative integers"),
+                            );
                         }
                         p.numeric_init.push((fname, args, value as i64));
                     } else if l.first().and_then(|h| h.as_atom()) == Some("not") {
@@ -452,16 +551,23 @@ pub fn parse_problem(file: &str, text: &str) -> Result<Problem, ParseError> {
                 }
             }
             ":goal" => {
-                let Some(g) = rest.first() else { return cx.err(section.pos(), "`:goal` needs a formula") };
+                let Some(g) = rest.first() else {
+                    return cx.err(section.pos(), "`:goal` needs a formula");
+                };
                 p.goal = cx.condition(g)?;
                 have_goal = true;
             }
             ":metric" => {
                 let ok = rest.len() == 2
                     && rest[0].as_atom() == Some("minimize")
-                    && rest[1].as_list().is_some_and(|l| l.len() == 1 && l[0].as_atom() == Some("total-cost"));
+                    && rest[1]
+                        .as_list()
+                        .is_some_and(|l| l.len() == 1 && l[0].as_atom() == Some("total-cost"));
                 if !ok {
-                    return cx.err(section.pos(), "only `(:metric minimize (total-cost))` is supported");
+                    return cx.err(
+                        section.pos(),
+                        "only `(:metric minimize (total-cost))` is supported",
+                    );
                 }
                 p.minimize_total_cost = true;
             }
@@ -493,7 +599,13 @@ mod tests {
     fn parses_a_small_domain() {
         let d = parse_domain("d.pddl", DOMAIN).unwrap();
         assert_eq!(d.name, "t");
-        assert_eq!(d.types, vec![("loc".into(), "object".into()), ("item".into(), "object".into())]);
+        assert_eq!(
+            d.types,
+            vec![
+                ("loc".into(), "object".into()),
+                ("item".into(), "object".into())
+            ]
+        );
         assert_eq!(d.functions.len(), 1);
         assert_eq!(d.actions[0].parameters.len(), 2);
         assert!(matches!(d.actions[0].effect, Effect::And(ref v) if v.len() == 3));
@@ -507,7 +619,11 @@ mod tests {
         assert_eq!(e.pos.line, 7);
         let e = parse_domain("d.pddl", "(define (domain x) (:requirements :fluents))").unwrap_err();
         assert_eq!((e.pos.line, e.pos.col), (1, 35));
-        let e = parse_domain("d.pddl", &DOMAIN.replace("(robot ?a) (not", "(robot ?z) (not")).unwrap_err();
+        let e = parse_domain(
+            "d.pddl",
+            &DOMAIN.replace("(robot ?a) (not", "(robot ?z) (not"),
+        )
+        .unwrap_err();
         assert!(e.message.contains("`?z`"), "{e}");
     }
 
@@ -522,7 +638,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(p.objects.len(), 3);
-        assert_eq!(p.numeric_init[0], ("d".into(), vec!["a".into(), "b".into()], 7));
+        assert_eq!(
+            p.numeric_init[0],
+            ("d".into(), vec!["a".into(), "b".into()], 7)
+        );
         assert!(p.minimize_total_cost);
         assert!(matches!(p.goal, Condition::And(ref v) if matches!(v[1], Condition::Forall(..))));
     }

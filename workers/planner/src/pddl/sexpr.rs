@@ -71,14 +71,19 @@ pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
                 chars.next();
                 col += 1;
                 if done.is_some() {
-                    return Err(err(pos, "unexpected text after the end of the definition".into()));
+                    return Err(err(
+                        pos,
+                        "unexpected text after the end of the definition".into(),
+                    ));
                 }
                 stack.push((Vec::new(), pos));
             }
             ')' => {
                 chars.next();
                 col += 1;
-                let (items, start) = stack.pop().ok_or_else(|| err(pos, "unbalanced ')'".into()))?;
+                let (items, start) = stack
+                    .pop()
+                    .ok_or_else(|| err(pos, "unbalanced ')'".into()))?;
                 let list = SExpr::List(items, start);
                 match stack.last_mut() {
                     Some((parent, _)) => parent.push(list),

@@ -1,0 +1,617 @@
+//! Grounding: from a domain and the objects and static facts of a problem to operators over
+//! fluent atoms, once; initial states and goals are compiled against that task afterwards, so
+//! a whole environment's states and tasks share one grounding.
+//!
+//! Static predicates (never in an effect) are evaluated during grounding, quantifiers are
+//! expanded over the typed objects, and each precondition is put in disjunctive normal form:
+//! one operator per disjunct, each a conjunction of positive and negative fluent literals.
+use crate::pddl::{Action, Condition, CostExpr, Domain, Effect, Problem, Term, Typed};
+use std::collections::{BTreeSet, HashMap, HashSet};
+
+/// Grounding failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GroundError {
+    /// The problem names objects, types, predicates or functions the domain lacks.
+    #[error("{0}")]
+    Mismatch(String),
+    /// A formula's normal form or the operator count would be too large.
+    #[error("{0}")]
+    TooLarge(String),
+}
+
+/// Index of a fluent atom.
+pub type AtomId = u32;
+
+/// A grounded action with a conjunctive precondition.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Operator {
+    /// The action schema's name.
+    pub action: String,
+    /// Object indices bound to its parameters.
+    pub args: Vec<u32>,
+    /// Atoms that must be true.
+    pub pre_pos: Vec<AtomId>,
+    /// Atoms that must be false.
+    pub pre_neg: Vec<AtomId>,
+    /// Atoms made true.
+    pub add: Vec<AtomId>,
+    /// Atoms made false (an atom both added and deleted ends true).
+    pub del: Vec<AtomId>,
+    /// Cost.
+    pub cost: u64,
+}
+
+/// A goal in disjunctive normal form over fluent atoms: reached when any clause holds.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct GoalSpec {
+    /// (positive atoms, negative atoms) per clause; no clause = unsatisfiable.
+    pub clauses: Vec<(Vec<AtomId>, Vec<AtomId>)>,
+}
+
+/// A state: one bit per fluent atom.
+pub type State = Vec<u64>;
+
+/// Sets bit `a`.
+pub fn set(s: &mut [u64], a: AtomId) {
+    s[a as usize / 64] |= 1 << (a % 64);
+}
+
+/// Clears bit `a`.
+pub fn clear(s: &mut [u64], a: AtomId) {
+    s[a as usize / 64] &= !(1 << (a % 64));
+}
+
+/// Whether bit `a` is set.
+pub fn test(s: &[u64], a: AtomId) -> bool {
+    s[a as usize / 64] & (1 << (a % 64)) != 0
+}
+
+/// The grounded task of a domain over a set of objects and static facts.
+#[derive(Debug, Clone)]
+pub struct GroundTask {
+    /// Object names; arguments are indices into this.
+    pub objects: Vec<String>,
+    object_types: Vec<String>,
+    /// Fluent atoms as (predicate, object indices).
+    pub atoms: Vec<(String, Vec<u32>)>,
+    atom_index: HashMap<(String, Vec<u32>), AtomId>,
+    /// The operators.
+    pub operators: Vec<Operator>,
+    domain: Domain,
+    fluent_predicates: HashSet<String>,
+    statics: HashSet<(String, Vec<u32>)>,
+}
+
+/// A callback over variable bindings during quantifier expansion.
+type BindingVisitor<'a> =
+    dyn FnMut(&mut GroundTask, &mut HashMap<String, u32>) -> Result<(), GroundError> + 'a;
+
+/// Most clauses a normal form may have before grounding gives up.
+const MAX_CLAUSES: usize = 4096;
+/// Most operators grounding may produce.
+const MAX_OPERATORS: usize = 5_000_000;
+
+/// A cost increase with its arguments bound.
+enum GroundCost {
+    Number(i64),
+    Function(String, Vec<u32>),
+}
+
+/// What an effect grounds to: adds, deletes, cost increases.
+type GroundEffect = (Vec<AtomId>, Vec<AtomId>, Vec<GroundCost>);
+
+/// A grounded formula before normalisation.
+enum Gf {
+    True,
+    False,
+    Lit(AtomId, bool),
+    And(Vec<Gf>),
+    Or(Vec<Gf>),
+}
+
+type Clause = (BTreeSet<AtomId>, BTreeSet<AtomId>);
+
+fn dnf(f: &Gf) -> Result<Vec<Clause>, GroundError> {
+    Ok(match f {
+        Gf::True => vec![(BTreeSet::new(), BTreeSet::new())],
+        Gf::False => vec![],
+        Gf::Lit(a, true) => vec![(BTreeSet::from([*a]), BTreeSet::new())],
+        Gf::Lit(a, false) => vec![(BTreeSet::new(), BTreeSet::from([*a]))],
+        Gf::Or(fs) => {
+            let mut out = Vec::new();
+            for f in fs {
+                out.extend(dnf(f)?);
+                if out.len() > MAX_CLAUSES {
+                    return Err(GroundError::TooLarge(format!(
+                        "a disjunction has more than {MAX_CLAUSES} cases"
+                    )));
+                }
+            }
+            out
+        }
+        Gf::And(fs) => {
+            let mut acc: Vec<Clause> = vec![(BTreeSet::new(), BTreeSet::new())];
+            for f in fs {
+                let d = dnf(f)?;
+                let mut next = Vec::with_capacity(acc.len() * d.len());
+                for (ap, an) in &acc {
+                    for (bp, bn) in &d {
+                        let p: BTreeSet<_> = ap.union(bp).copied().collect();
+                        let n: BTreeSet<_> = an.union(bn).copied().collect();
+                        if p.is_disjoint(&n) {
+                            next.push((p, n));
+                        }
+                    }
+                }
+                if next.len() > MAX_CLAUSES {
+                    return Err(GroundError::TooLarge(format!(
+                        "a conjunction expands to more than {MAX_CLAUSES} cases"
+                    )));
+                }
+                acc = next;
+                if acc.is_empty() {
+                    break;
+                }
+            }
+            acc
+        }
+    })
+}
+
+impl GroundTask {
+    /// Grounds `domain` over the objects and static facts of `problem`.
+    pub fn new(domain: &Domain, problem: &Problem) -> Result<Self, GroundError> {
+        if problem.domain != domain.name {
+            return Err(GroundError::Mismatch(format!(
+                "the problem is for domain `{}`, not `{}`",
+                problem.domain, domain.name
+            )));
+        }
+        let mut objects = Vec::new();
+        let mut object_types = Vec::new();
+        let mut seen = HashSet::new();
+        for o in domain.constants.iter().chain(&problem.objects) {
+            if o.type_name != "object" && domain.parent_of(&o.type_name).is_none() {
+                return Err(GroundError::Mismatch(format!(
+                    "object `{}` has undeclared type `{}`",
+                    o.name, o.type_name
+                )));
+            }
+            if seen.insert(o.name.clone()) {
+                objects.push(o.name.clone());
+                object_types.push(o.type_name.clone());
+            }
+        }
+        let mut fluent_predicates = HashSet::new();
+        fn effect_preds(e: &Effect, out: &mut HashSet<String>) {
+            match e {
+                Effect::And(es) => es.iter().for_each(|e| effect_preds(e, out)),
+                Effect::Add(a) | Effect::Delete(a) => {
+                    out.insert(a.predicate.clone());
+                }
+                Effect::Forall(_, e) => effect_preds(e, out),
+                Effect::IncreaseCost(_) => {}
+            }
+        }
+        for a in &domain.actions {
+            effect_preds(&a.effect, &mut fluent_predicates);
+        }
+        let mut task = GroundTask {
+            objects,
+            object_types,
+            atoms: Vec::new(),
+            atom_index: HashMap::new(),
+            operators: Vec::new(),
+            domain: domain.clone(),
+            fluent_predicates,
+            statics: HashSet::new(),
+        };
+        for a in &problem.init {
+            let args = task.const_args(&a.args, &a.predicate)?;
+            if !task.fluent_predicates.contains(&a.predicate) {
+                task.statics.insert((a.predicate.clone(), args));
+            }
+        }
+        let mut functions: HashMap<(String, Vec<u32>), i64> = HashMap::new();
+        for (f, args, v) in &problem.numeric_init {
+            let idx = args
+                .iter()
+                .map(|a| {
+                    task.object(a).ok_or_else(|| {
+                        GroundError::Mismatch(format!("`(= ({f} ...))` names unknown object `{a}`"))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            functions.insert((f.clone(), idx), *v);
+        }
+        for action in &domain.actions {
+            task.ground_action(action, &functions, problem.minimize_total_cost)?;
+        }
+        Ok(task)
+    }
+
+    fn object(&self, name: &str) -> Option<u32> {
+        self.objects
+            .iter()
+            .position(|o| o == name)
+            .map(|i| i as u32)
+    }
+
+    fn const_args(&self, args: &[Term], pred: &str) -> Result<Vec<u32>, GroundError> {
+        args.iter()
+            .map(|t| match t {
+                Term::Const(c) => self.object(c).ok_or_else(|| {
+                    GroundError::Mismatch(format!("`({pred} ...)` names unknown object `{c}`"))
+                }),
+                Term::Var(v) => Err(GroundError::Mismatch(format!(
+                    "`({pred} ...)` has unbound variable `?{v}`"
+                ))),
+            })
+            .collect()
+    }
+
+    /// Objects of a type (or its subtypes).
+    fn of_type(&self, t: &str) -> Vec<u32> {
+        (0..self.objects.len() as u32)
+            .filter(|&i| self.domain.is_subtype(&self.object_types[i as usize], t))
+            .collect()
+    }
+
+    /// The id of a fluent atom, interning it.
+    pub fn intern(&mut self, predicate: &str, args: Vec<u32>) -> AtomId {
+        let key = (predicate.to_string(), args);
+        if let Some(&id) = self.atom_index.get(&key) {
+            return id;
+        }
+        let id = self.atoms.len() as AtomId;
+        self.atoms.push(key.clone());
+        self.atom_index.insert(key, id);
+        id
+    }
+
+    /// The id of a fluent atom, if it exists.
+    pub fn atom_id(&self, predicate: &str, args: &[u32]) -> Option<AtomId> {
+        self.atom_index
+            .get(&(predicate.to_string(), args.to_vec()))
+            .copied()
+    }
+
+    /// Number of 64-bit words in a state.
+    pub fn state_words(&self) -> usize {
+        self.atoms.len().div_ceil(64).max(1)
+    }
+
+    fn resolve(&self, t: &Term, binding: &HashMap<String, u32>) -> Result<u32, GroundError> {
+        match t {
+            Term::Var(v) => binding
+                .get(v)
+                .copied()
+                .ok_or_else(|| GroundError::Mismatch(format!("unbound variable `?{v}`"))),
+            Term::Const(c) => self
+                .object(c)
+                .ok_or_else(|| GroundError::Mismatch(format!("unknown object `{c}`"))),
+        }
+    }
+
+    /// Grounds a condition under a binding; statics and equality are decided here.
+    fn ground_condition(
+        &mut self,
+        c: &Condition,
+        b: &mut HashMap<String, u32>,
+        positive: bool,
+    ) -> Result<Gf, GroundError> {
+        Ok(match c {
+            Condition::And(cs) | Condition::Or(cs) => {
+                let is_and = matches!(c, Condition::And(_)) == positive;
+                let parts = cs
+                    .iter()
+                    .map(|c| self.ground_condition(c, b, positive))
+                    .collect::<Result<Vec<_>, _>>()?;
+                simplify(parts, is_and)
+            }
+            Condition::Not(c) => self.ground_condition(c, b, !positive)?,
+            Condition::Imply(x, y) => {
+                // x → y  ≡  ¬x ∨ y
+                let nx = self.ground_condition(x, b, !positive)?;
+                let gy = self.ground_condition(y, b, positive)?;
+                simplify(vec![nx, gy], !positive)
+            }
+            Condition::Exists(vars, body) | Condition::Forall(vars, body) => {
+                let is_and = matches!(c, Condition::Forall(..)) == positive;
+                let mut parts = Vec::new();
+                self.expand(vars, 0, b, &mut |task, b| {
+                    parts.push(task.ground_condition(body, b, positive)?);
+                    Ok(())
+                })?;
+                simplify(parts, is_and)
+            }
+            Condition::Equals(x, y) => {
+                let same = self.resolve(x, b)? == self.resolve(y, b)?;
+                if same == positive {
+                    Gf::True
+                } else {
+                    Gf::False
+                }
+            }
+            Condition::Atom(a) => {
+                let args = a
+                    .args
+                    .iter()
+                    .map(|t| self.resolve(t, b))
+                    .collect::<Result<Vec<_>, _>>()?;
+                if self.fluent_predicates.contains(&a.predicate) {
+                    Gf::Lit(self.intern(&a.predicate, args), positive)
+                } else if self.statics.contains(&(a.predicate.clone(), args)) == positive {
+                    Gf::True
+                } else {
+                    Gf::False
+                }
+            }
+        })
+    }
+
+    /// Calls `f` for every binding of `vars[i..]` to objects of their types.
+    fn expand(
+        &mut self,
+        vars: &[Typed],
+        i: usize,
+        b: &mut HashMap<String, u32>,
+        f: &mut BindingVisitor<'_>,
+    ) -> Result<(), GroundError> {
+        if i == vars.len() {
+            return f(self, b);
+        }
+        let saved = b.get(&vars[i].name).copied();
+        for o in self.of_type(&vars[i].type_name) {
+            b.insert(vars[i].name.clone(), o);
+            self.expand(vars, i + 1, b, f)?;
+        }
+        match saved {
+            Some(s) => b.insert(vars[i].name.clone(), s),
+            None => b.remove(&vars[i].name),
+        };
+        Ok(())
+    }
+
+    fn ground_effect(
+        &mut self,
+        e: &Effect,
+        b: &mut HashMap<String, u32>,
+        out: &mut GroundEffect,
+    ) -> Result<(), GroundError> {
+        match e {
+            Effect::And(es) => {
+                for e in es {
+                    self.ground_effect(e, b, out)?;
+                }
+            }
+            Effect::Add(a) | Effect::Delete(a) => {
+                let args = a
+                    .args
+                    .iter()
+                    .map(|t| self.resolve(t, b))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let id = self.intern(&a.predicate, args);
+                if matches!(e, Effect::Add(_)) {
+                    out.0.push(id);
+                } else {
+                    out.1.push(id);
+                }
+            }
+            Effect::Forall(vars, body) => {
+                let body = body.clone();
+                self.expand(vars, 0, b, &mut |task, b| task.ground_effect(&body, b, out))?;
+            }
+            Effect::IncreaseCost(c) => out.2.push(match c {
+                CostExpr::Number(n) => GroundCost::Number(*n),
+                CostExpr::Function(f, args, _) => {
+                    let bound = args
+                        .iter()
+                        .map(|t| self.resolve(t, b))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    GroundCost::Function(f.clone(), bound)
+                }
+            }),
+        }
+        Ok(())
+    }
+
+    /// Static literals of the top-level conjunction whose variables are all among `bound`.
+    fn prunes(&self, action: &Action, b: &HashMap<String, u32>) -> bool {
+        let conj: Vec<&Condition> = match &action.precondition {
+            Condition::And(cs) => cs.iter().collect(),
+            c => vec![c],
+        };
+        for c in conj {
+            let (atom, positive) = match c {
+                Condition::Atom(a) => (a, true),
+                Condition::Not(inner) => match inner.as_ref() {
+                    Condition::Atom(a) => (a, false),
+                    Condition::Equals(x, y) => {
+                        if let (Ok(x), Ok(y)) = (self.resolve(x, b), self.resolve(y, b)) {
+                            if x == y {
+                                return true;
+                            }
+                        }
+                        continue;
+                    }
+                    _ => continue,
+                },
+                Condition::Equals(x, y) => {
+                    if let (Ok(x), Ok(y)) = (self.resolve(x, b), self.resolve(y, b)) {
+                        if x != y {
+                            return true;
+                        }
+                    }
+                    continue;
+                }
+                _ => continue,
+            };
+            if self.fluent_predicates.contains(&atom.predicate) {
+                continue;
+            }
+            let Ok(args) = atom
+                .args
+                .iter()
+                .map(|t| self.resolve(t, b))
+                .collect::<Result<Vec<_>, _>>()
+            else {
+                continue;
+            };
+            if self.statics.contains(&(atom.predicate.clone(), args)) != positive {
+                return true;
+            }
+        }
+        false
+    }
+
+    fn ground_action(
+        &mut self,
+        action: &Action,
+        functions: &HashMap<(String, Vec<u32>), i64>,
+        costs: bool,
+    ) -> Result<(), GroundError> {
+        let mut b = HashMap::new();
+        let domains: Vec<Vec<u32>> = action
+            .parameters
+            .iter()
+            .map(|p| self.of_type(&p.type_name))
+            .collect();
+        self.ground_params(action, &domains, 0, &mut b, functions, costs)
+    }
+
+    fn ground_params(
+        &mut self,
+        action: &Action,
+        domains: &[Vec<u32>],
+        i: usize,
+        b: &mut HashMap<String, u32>,
+        functions: &HashMap<(String, Vec<u32>), i64>,
+        costs: bool,
+    ) -> Result<(), GroundError> {
+        if self.prunes(action, b) {
+            return Ok(());
+        }
+        if i < action.parameters.len() {
+            for &o in &domains[i] {
+                b.insert(action.parameters[i].name.clone(), o);
+                self.ground_params(action, domains, i + 1, b, functions, costs)?;
+            }
+            b.remove(&action.parameters[i].name);
+            return Ok(());
+        }
+        let pre = self.ground_condition(&action.precondition, b, true)?;
+        let clauses = dnf(&pre)?;
+        if clauses.is_empty() {
+            return Ok(());
+        }
+        let mut eff = (Vec::new(), Vec::new(), Vec::new());
+        self.ground_effect(&action.effect, b, &mut eff)?;
+        let mut cost: i64 = 0;
+        for c in &eff.2 {
+            cost += match c {
+                GroundCost::Number(n) => *n,
+                GroundCost::Function(f, idx) => {
+                    *functions.get(&(f.clone(), idx.clone())).ok_or_else(|| {
+                        let names: Vec<&str> = idx
+                            .iter()
+                            .map(|&i| self.objects[i as usize].as_str())
+                            .collect();
+                        GroundError::Mismatch(format!(
+                            "no value for `({f} {})` in the problem's :init",
+                            names.join(" ")
+                        ))
+                    })?
+                }
+            };
+        }
+        let cost = if costs { cost as u64 } else { 1 };
+        let args: Vec<u32> = action.parameters.iter().map(|p| b[&p.name]).collect();
+        let (mut add, mut del) = (eff.0, eff.1);
+        add.sort_unstable();
+        add.dedup();
+        del.sort_unstable();
+        del.dedup();
+        del.retain(|d| add.binary_search(d).is_err());
+        for (pos, neg) in clauses {
+            if self.operators.len() >= MAX_OPERATORS {
+                return Err(GroundError::TooLarge(format!(
+                    "more than {MAX_OPERATORS} operators"
+                )));
+            }
+            self.operators.push(Operator {
+                action: action.name.clone(),
+                args: args.clone(),
+                pre_pos: pos.into_iter().collect(),
+                pre_neg: neg.into_iter().collect(),
+                add: add.clone(),
+                del: del.clone(),
+                cost,
+            });
+        }
+        Ok(())
+    }
+
+    /// The state where exactly the fluent atoms of `problem`'s `:init` hold.
+    pub fn initial_state(&mut self, problem: &Problem) -> Result<State, GroundError> {
+        let mut ids = Vec::new();
+        for a in &problem.init {
+            if self.fluent_predicates.contains(&a.predicate) {
+                let args = self.const_args(&a.args, &a.predicate)?;
+                ids.push(self.intern(&a.predicate, args));
+            }
+        }
+        let mut s = vec![0u64; self.state_words()];
+        for id in ids {
+            set(&mut s, id);
+        }
+        Ok(s)
+    }
+
+    /// Compiles a goal formula (statics decided now) into normal form.
+    pub fn goal(&mut self, goal: &Condition) -> Result<GoalSpec, GroundError> {
+        let g = self.ground_condition(goal, &mut HashMap::new(), true)?;
+        let clauses = dnf(&g)?;
+        Ok(GoalSpec {
+            clauses: clauses
+                .into_iter()
+                .map(|(p, n)| (p.into_iter().collect(), n.into_iter().collect()))
+                .collect(),
+        })
+    }
+
+    /// Widens a state to the current number of atoms (goals may intern new ones).
+    pub fn fit(&self, s: &mut State) {
+        s.resize(self.state_words(), 0);
+    }
+
+    /// The `(action arg ...)` text of an operator.
+    pub fn operator_text(&self, op: &Operator) -> String {
+        let mut s = format!("({}", op.action);
+        for &a in &op.args {
+            s.push(' ');
+            s.push_str(&self.objects[a as usize]);
+        }
+        s.push(')');
+        s
+    }
+}
+
+fn simplify(parts: Vec<Gf>, is_and: bool) -> Gf {
+    let mut out = Vec::new();
+    for p in parts {
+        match (p, is_and) {
+            (Gf::True, true) | (Gf::False, false) => {}
+            (Gf::False, true) => return Gf::False,
+            (Gf::True, false) => return Gf::True,
+            (p, _) => out.push(p),
+        }
+    }
+    match (out.len(), is_and) {
+        (0, true) => Gf::True,
+        (0, false) => Gf::False,
+        (1, _) => out.pop().expect("one part"),
+        (_, true) => Gf::And(out),
+        (_, false) => Gf::Or(out),
+    }
+}

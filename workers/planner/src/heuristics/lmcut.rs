@@ -1,0 +1,137 @@
+//! LM-cut (Helmert & Domshlak 2009): repeatedly find a cut of the justification graph between
+//! the current state and the goal, add its cheapest operator cost, and discount the cut
+//! (admissible, and the usual choice for optimal planning).
+use super::relaxed::{Combine, Exploration, RelaxedTask, INFINITE};
+use super::{Evaluation, Heuristic};
+use crate::ground::State;
+
+/// The LM-cut heuristic.
+pub struct LmCut {
+    task: RelaxedTask,
+    base_costs: Vec<u64>,
+    costs: Vec<u64>,
+    exploration: Exploration,
+    pcf: Vec<u32>,
+    in_goal_zone: Vec<bool>,
+    reached: Vec<bool>,
+    producers: Vec<Vec<u32>>,
+}
+
+impl LmCut {
+    /// LM-cut for a relaxed task.
+    pub fn new(task: RelaxedTask) -> Self {
+        let base_costs: Vec<u64> = task.ops.iter().map(|o| o.cost).collect();
+        let mut producers = vec![Vec::new(); task.facts];
+        for (i, o) in task.ops.iter().enumerate() {
+            for &a in &o.add {
+                producers[a as usize].push(i as u32);
+            }
+        }
+        let (n_ops, n_facts) = (task.ops.len(), task.facts);
+        Self {
+            task,
+            costs: base_costs.clone(),
+            base_costs,
+            exploration: Exploration::default(),
+            pcf: vec![0; n_ops],
+            in_goal_zone: vec![false; n_facts],
+            reached: vec![false; n_facts],
+            producers,
+        }
+    }
+}
+
+impl Heuristic for LmCut {
+    fn evaluate(&mut self, state: &State) -> Evaluation {
+        self.costs.copy_from_slice(&self.base_costs);
+        let mut h = 0u64;
+        let goal = self.task.goal_fact as usize;
+        loop {
+            let g = self
+                .exploration
+                .run(&self.task, state, &self.costs, Combine::Max);
+            if g == INFINITE {
+                return Evaluation {
+                    value: None,
+                    preferred: Vec::new(),
+                };
+            }
+            if g == 0 {
+                break;
+            }
+            // Precondition choice: the most expensive precondition of each reached operator.
+            let fc = &self.exploration.fact_cost;
+            for (i, o) in self.task.ops.iter().enumerate() {
+                if self.exploration.reached(i) {
+                    self.pcf[i] = *o
+                        .pre
+                        .iter()
+                        .max_by_key(|&&p| fc[p as usize])
+                        .expect("non-empty pre");
+                }
+            }
+            // Goal zone: facts from which the goal is reached by zero-cost justification edges.
+            self.in_goal_zone.iter_mut().for_each(|z| *z = false);
+            self.in_goal_zone[goal] = true;
+            let mut stack = vec![goal as u32];
+            while let Some(f) = stack.pop() {
+                for &o in &self.producers[f as usize] {
+                    let o = o as usize;
+                    if self.exploration.reached(o) && self.costs[o] == 0 {
+                        let p = self.pcf[o] as usize;
+                        if !self.in_goal_zone[p] {
+                            self.in_goal_zone[p] = true;
+                            stack.push(p as u32);
+                        }
+                    }
+                }
+            }
+            // Forward from the state, never entering the goal zone; operators with an effect
+            // in it form the cut (their other effects are still reached).
+            self.reached.iter_mut().for_each(|r| *r = false);
+            let mut stack: Vec<u32> = self.task.initial_facts(state);
+            for &f in &stack {
+                self.reached[f as usize] = true;
+            }
+            let mut cut = Vec::new();
+            while let Some(f) = stack.pop() {
+                for &o in &self.task.consumers[f as usize] {
+                    let oi = o as usize;
+                    if !self.exploration.reached(oi) || self.pcf[oi] != f {
+                        continue;
+                    }
+                    for &a in &self.task.ops[oi].add {
+                        if self.in_goal_zone[a as usize] {
+                            cut.push(oi);
+                        } else if !self.reached[a as usize] {
+                            self.reached[a as usize] = true;
+                            stack.push(a);
+                        }
+                    }
+                }
+            }
+            cut.sort_unstable();
+            cut.dedup();
+            let m = cut
+                .iter()
+                .map(|&o| self.costs[o])
+                .min()
+                .expect("a non-empty cut");
+            if m == 0 {
+                // Cannot happen with a correct goal zone; guard against looping forever.
+                break;
+            }
+            h += m;
+            for &o in &cut {
+                self.costs[o] -= m;
+            }
+        }
+        Evaluation {
+            value: Some(h),
+            preferred: Vec::new(),
+        }
+    }
+    fn admissible(&self) -> bool {
+        true
+    }
+}

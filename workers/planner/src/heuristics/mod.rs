@@ -1,0 +1,51 @@
+//! Heuristics: each a type implementing [`Heuristic`]. hmax, hadd and FF share the relaxed
+//! exploration in [`relaxed`]; LM-cut builds on hmax with its own cut computation.
+pub mod ff;
+pub mod hadd;
+pub mod hmax;
+pub mod lmcut;
+pub mod relaxed;
+
+use crate::ground::State;
+
+/// A heuristic's verdict on a state.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Evaluation {
+    /// Estimated cost to the goal; `None` when the goal is unreachable even relaxed.
+    pub value: Option<u64>,
+    /// Operators worth trying first (FF's helpful actions); empty for the others.
+    pub preferred: Vec<u32>,
+}
+
+/// Estimates the cost from a state to the goal.
+pub trait Heuristic {
+    /// Evaluates a state.
+    fn evaluate(&mut self, state: &State) -> Evaluation;
+    /// Whether it never overestimates (so A* with it is optimal).
+    fn admissible(&self) -> bool;
+}
+
+/// The heuristics by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HeuristicKind {
+    /// Maximum over preconditions (admissible).
+    Hmax,
+    /// Sum over preconditions (inadmissible).
+    Hadd,
+    /// Cost of a relaxed plan (inadmissible), with helpful actions.
+    Ff,
+    /// Landmark cut (admissible).
+    Lmcut,
+}
+
+impl HeuristicKind {
+    /// Builds the heuristic for a relaxed task.
+    pub fn build(self, task: relaxed::RelaxedTask) -> Box<dyn Heuristic> {
+        match self {
+            HeuristicKind::Hmax => Box::new(hmax::Hmax::new(task)),
+            HeuristicKind::Hadd => Box::new(hadd::Hadd::new(task)),
+            HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
+            HeuristicKind::Lmcut => Box::new(lmcut::LmCut::new(task)),
+        }
+    }
+}

@@ -1,0 +1,223 @@
+//! The delete relaxation of a grounded task and a goal, and the cost propagation (generalised
+//! Dijkstra) that hmax, hadd and FF share. Every atom that occurs negated (in a precondition or
+//! the goal) gets a complement fact, true where the atom is false and achieved by the
+//! operators that delete the atom, so that "not dirty" or "nothing left on the table" inform
+//! the estimate; the reformulation is exact, so hmax and LM-cut stay admissible.
+use crate::ground::{GoalSpec, GroundTask, State};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Cost of an unreached fact.
+pub const INFINITE: u64 = u64::MAX;
+
+/// A relaxed operator: positive preconditions, add effects, cost.
+#[derive(Debug, Clone)]
+pub struct RelaxedOp {
+    /// Preconditions (never empty: the always-true fact stands in).
+    pub pre: Vec<u32>,
+    /// Add effects.
+    pub add: Vec<u32>,
+    /// Cost.
+    pub cost: u64,
+    /// Index of the grounded operator, `None` for the artificial goal operators.
+    pub original: Option<u32>,
+}
+
+/// The delete relaxation with an artificial goal fact reached by one zero-cost operator per
+/// goal clause.
+#[derive(Debug, Clone)]
+pub struct RelaxedTask {
+    /// Operators.
+    pub ops: Vec<RelaxedOp>,
+    /// Number of facts (atoms, then the always-true fact, then the goal fact).
+    pub facts: usize,
+    /// Number of real atoms.
+    pub atoms: usize,
+    /// (atom, complement fact) for every atom that occurs negated.
+    pub complements: Vec<(u32, u32)>,
+    /// The always-true fact.
+    pub true_fact: u32,
+    /// The artificial goal fact.
+    pub goal_fact: u32,
+    /// For each fact, the operators that need it.
+    pub consumers: Vec<Vec<u32>>,
+}
+
+impl RelaxedTask {
+    /// The relaxation of `task` with `goal`.
+    pub fn new(task: &GroundTask, goal: &GoalSpec) -> Self {
+        let atoms = task.atoms.len();
+        let (true_fact, goal_fact) = (atoms as u32, atoms as u32 + 1);
+        let mut complement = vec![u32::MAX; atoms];
+        let mut complements = Vec::new();
+        let negated = task
+            .operators
+            .iter()
+            .flat_map(|o| o.pre_neg.iter())
+            .chain(goal.clauses.iter().flat_map(|(_, n)| n.iter()));
+        for &a in negated {
+            if complement[a as usize] == u32::MAX {
+                complement[a as usize] = (atoms + 2 + complements.len()) as u32;
+                complements.push((a, complement[a as usize]));
+            }
+        }
+        let with_complements = |pos: &[u32], neg: &[u32]| -> Vec<u32> {
+            let mut pre: Vec<u32> = pos
+                .iter()
+                .copied()
+                .chain(neg.iter().map(|&a| complement[a as usize]))
+                .collect();
+            if pre.is_empty() {
+                pre.push(true_fact);
+            }
+            pre
+        };
+        let mut ops: Vec<RelaxedOp> = task
+            .operators
+            .iter()
+            .enumerate()
+            .map(|(i, o)| RelaxedOp {
+                pre: with_complements(&o.pre_pos, &o.pre_neg),
+                add: o
+                    .add
+                    .iter()
+                    .copied()
+                    .chain(
+                        o.del
+                            .iter()
+                            .filter(|&&d| complement[d as usize] != u32::MAX)
+                            .map(|&d| complement[d as usize]),
+                    )
+                    .collect(),
+                cost: o.cost,
+                original: Some(i as u32),
+            })
+            .collect();
+        for (pos, neg) in &goal.clauses {
+            ops.push(RelaxedOp {
+                pre: with_complements(pos, neg),
+                add: vec![goal_fact],
+                cost: 0,
+                original: None,
+            });
+        }
+        let facts = atoms + 2 + complements.len();
+        let mut consumers = vec![Vec::new(); facts];
+        for (i, o) in ops.iter().enumerate() {
+            for &p in &o.pre {
+                consumers[p as usize].push(i as u32);
+            }
+        }
+        RelaxedTask {
+            ops,
+            facts,
+            atoms,
+            complements,
+            true_fact,
+            goal_fact,
+            consumers,
+        }
+    }
+
+    /// The facts true in `state`: its atoms, the complements of its false atoms, and the
+    /// always-true fact.
+    pub fn initial_facts(&self, state: &State) -> Vec<u32> {
+        let mut out = vec![self.true_fact];
+        for &(a, c) in &self.complements {
+            if !crate::ground::test(state, a) {
+                out.push(c);
+            }
+        }
+        for (w, &word) in state.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let a = (w * 64) as u32 + bits.trailing_zeros();
+                if (a as usize) < self.atoms {
+                    out.push(a);
+                }
+                bits &= bits - 1;
+            }
+        }
+        out
+    }
+}
+
+/// How an operator's precondition costs combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Combine {
+    /// The most expensive precondition (hmax).
+    Max,
+    /// The sum of the preconditions (hadd).
+    Sum,
+}
+
+/// Reusable buffers of a cost propagation.
+#[derive(Debug, Clone, Default)]
+pub struct Exploration {
+    /// Cost of each fact.
+    pub fact_cost: Vec<u64>,
+    /// The operator that gave each fact its cost (`u32::MAX` for initial facts).
+    pub supporter: Vec<u32>,
+    /// Combined precondition cost of each operator.
+    pub op_pre_cost: Vec<u64>,
+    unsatisfied: Vec<u32>,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+}
+
+impl Exploration {
+    /// Propagates costs from `state` with operator costs `costs`; returns the goal's cost.
+    pub fn run(
+        &mut self,
+        task: &RelaxedTask,
+        state: &State,
+        costs: &[u64],
+        combine: Combine,
+    ) -> u64 {
+        self.fact_cost.clear();
+        self.fact_cost.resize(task.facts, INFINITE);
+        self.supporter.clear();
+        self.supporter.resize(task.facts, u32::MAX);
+        self.op_pre_cost.clear();
+        self.op_pre_cost.resize(task.ops.len(), 0);
+        self.unsatisfied.clear();
+        self.unsatisfied
+            .extend(task.ops.iter().map(|o| o.pre.len() as u32));
+        self.heap.clear();
+        for f in task.initial_facts(state) {
+            self.fact_cost[f as usize] = 0;
+            self.heap.push(Reverse((0, f)));
+        }
+        while let Some(Reverse((c, f))) = self.heap.pop() {
+            if c > self.fact_cost[f as usize] {
+                continue;
+            }
+            if f == task.goal_fact {
+                break;
+            }
+            for &o in &task.consumers[f as usize] {
+                let o = o as usize;
+                self.op_pre_cost[o] = match combine {
+                    Combine::Max => self.op_pre_cost[o].max(c),
+                    Combine::Sum => self.op_pre_cost[o].saturating_add(c),
+                };
+                self.unsatisfied[o] -= 1;
+                if self.unsatisfied[o] == 0 {
+                    let v = self.op_pre_cost[o].saturating_add(costs[o]);
+                    for &a in &task.ops[o].add {
+                        if v < self.fact_cost[a as usize] {
+                            self.fact_cost[a as usize] = v;
+                            self.supporter[a as usize] = o as u32;
+                            self.heap.push(Reverse((v, a)));
+                        }
+                    }
+                }
+            }
+        }
+        self.fact_cost[task.goal_fact as usize]
+    }
+
+    /// Whether operator `o` became applicable in the last run.
+    pub fn reached(&self, o: usize) -> bool {
+        self.unsatisfied[o] == 0
+    }
+}

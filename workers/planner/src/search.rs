@@ -1,0 +1,281 @@
+//! One eager best-first search; A*, weighted A* and greedy best-first are configurations of
+//! it. Duplicate states are detected by hashing; cheaper paths reopen closed states, so A*
+//! stays optimal with admissible but inconsistent heuristics such as LM-cut.
+use crate::ground::{clear, set, test, GoalSpec, GroundTask, State};
+use crate::heuristics::relaxed::RelaxedTask;
+use crate::heuristics::{Heuristic, HeuristicKind};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+use std::time::{Duration, Instant};
+
+/// Which best-first search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SearchKind {
+    /// f = g + h.
+    Astar,
+    /// f = g + w·h.
+    WeightedAstar(f64),
+    /// f = h.
+    Greedy,
+}
+
+/// Search settings.
+#[derive(Debug, Clone)]
+pub struct SearchConfig {
+    /// The search.
+    pub kind: SearchKind,
+    /// The heuristic.
+    pub heuristic: HeuristicKind,
+    /// Alternate with a queue of preferred (helpful) successors, when the heuristic gives them.
+    pub preferred_operators: bool,
+    /// Wall-clock limit.
+    pub time_limit: Option<Duration>,
+    /// Most expansions.
+    pub expansion_limit: Option<u64>,
+    /// Most bytes of stored states (approximate).
+    pub memory_limit: Option<u64>,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        Self {
+            kind: SearchKind::Astar,
+            heuristic: HeuristicKind::Lmcut,
+            preferred_operators: false,
+            time_limit: None,
+            expansion_limit: None,
+            memory_limit: None,
+        }
+    }
+}
+
+/// Counters of one search.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SearchStats {
+    /// States expanded.
+    pub expanded: u64,
+    /// States generated.
+    pub generated: u64,
+    /// Heuristic evaluations.
+    pub evaluated: u64,
+    /// Closed states reopened with a cheaper path.
+    pub reopened: u64,
+    /// Initial heuristic value.
+    pub initial_h: Option<u64>,
+    /// Wall time, microseconds.
+    pub micros: u64,
+}
+
+/// Why a search stopped.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Outcome {
+    /// A plan: operator indices and total cost; optimal when the search and heuristic are.
+    Solved {
+        /// Operator indices in order.
+        plan: Vec<u32>,
+        /// Total cost.
+        cost: u64,
+    },
+    /// The search space was exhausted: no plan exists.
+    Unsolvable,
+    /// The time limit passed.
+    Timeout,
+    /// The expansion or memory limit was reached.
+    LimitReached(String),
+}
+
+struct Node {
+    state: u32,
+    g: u64,
+    parent: u32,
+    op: u32,
+    h: u64,
+    closed: bool,
+}
+
+/// Searches from `init` to `goal` in `task`.
+pub fn search(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+) -> (Outcome, SearchStats) {
+    let start = Instant::now();
+    let mut stats = SearchStats::default();
+    let mut h: Box<dyn Heuristic> = config.heuristic.build(RelaxedTask::new(task, goal));
+    let outcome = run(task, init, goal, config, h.as_mut(), &mut stats, start);
+    stats.micros = start.elapsed().as_micros() as u64;
+    (outcome, stats)
+}
+
+fn is_goal(goal: &GoalSpec, s: &State) -> bool {
+    goal.clauses
+        .iter()
+        .any(|(p, n)| p.iter().all(|&a| test(s, a)) && n.iter().all(|&a| !test(s, a)))
+}
+
+fn applicable(op: &crate::ground::Operator, s: &State) -> bool {
+    op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
+}
+
+fn run(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+    h: &mut dyn Heuristic,
+    stats: &mut SearchStats,
+    start: Instant,
+) -> Outcome {
+    if goal.clauses.is_empty() {
+        return Outcome::Unsolvable;
+    }
+    let words = task.state_words();
+    let mut init = init.clone();
+    init.resize(words, 0);
+    let (wg, wh): (u64, u64) = match config.kind {
+        SearchKind::Astar => (1000, 1000),
+        SearchKind::WeightedAstar(w) => (1000, (w.max(1.0) * 1000.0).round() as u64),
+        SearchKind::Greedy => (0, 1000),
+    };
+    let key = |g: u64, h: u64| g.saturating_mul(wg).saturating_add(h.saturating_mul(wh));
+    let mut states: Vec<State> = Vec::new();
+    let mut index: HashMap<State, u32> = HashMap::new();
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
+    let mut preferred_open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
+    let mut counter = 0u64;
+    let e = h.evaluate(&init);
+    stats.evaluated += 1;
+    stats.initial_h = e.value;
+    let Some(h0) = e.value else {
+        return Outcome::Unsolvable;
+    };
+    states.push(init.clone());
+    index.insert(init, 0);
+    nodes.push(Node {
+        state: 0,
+        g: 0,
+        parent: u32::MAX,
+        op: u32::MAX,
+        h: h0,
+        closed: false,
+    });
+    open.push(Reverse((key(0, h0), h0, counter, 0)));
+    let mut preferred_now: Vec<u32> = e.preferred;
+    let use_preferred = config.preferred_operators && !matches!(config.kind, SearchKind::Astar);
+    let mut turn = 0u64;
+    let bytes_per_state = (words * 8 + 64) as u64;
+    loop {
+        turn += 1;
+        let from_preferred = use_preferred && turn.is_multiple_of(2) && !preferred_open.is_empty();
+        let popped = if from_preferred {
+            preferred_open.pop()
+        } else {
+            open.pop()
+        };
+        let Some(Reverse((_, _, _, id))) = popped else {
+            if preferred_open.is_empty() {
+                return Outcome::Unsolvable;
+            }
+            continue;
+        };
+        let id = id as usize;
+        if nodes[id].closed {
+            continue;
+        }
+        if stats.expanded.is_multiple_of(256) {
+            if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+                return Outcome::Timeout;
+            }
+            if config
+                .memory_limit
+                .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
+            {
+                return Outcome::LimitReached(format!(
+                    "memory limit after {} states",
+                    states.len()
+                ));
+            }
+        }
+        if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
+            return Outcome::LimitReached(format!("expansion limit of {} reached", stats.expanded));
+        }
+        let state = states[nodes[id].state as usize].clone();
+        if is_goal(goal, &state) {
+            let mut plan = Vec::new();
+            let mut cur = id;
+            while nodes[cur].parent != u32::MAX {
+                plan.push(nodes[cur].op);
+                cur = nodes[cur].parent as usize;
+            }
+            plan.reverse();
+            return Outcome::Solved {
+                plan,
+                cost: nodes[id].g,
+            };
+        }
+        nodes[id].closed = true;
+        stats.expanded += 1;
+        let g = nodes[id].g;
+        if use_preferred {
+            // Helpful actions of this state (from its own evaluation, cached on expansion).
+            let e = h.evaluate(&state);
+            stats.evaluated += 1;
+            preferred_now = e.preferred;
+        }
+        for (oi, op) in task.operators.iter().enumerate() {
+            if !applicable(op, &state) {
+                continue;
+            }
+            let mut next = state.clone();
+            for &d in &op.del {
+                clear(&mut next, d);
+            }
+            for &a in &op.add {
+                set(&mut next, a);
+            }
+            stats.generated += 1;
+            let ng = g + op.cost;
+            let preferred = use_preferred && preferred_now.contains(&(oi as u32));
+            if let Some(&sid) = index.get(&next) {
+                let nid = sid as usize; // node ids equal state ids
+                if ng < nodes[nid].g {
+                    if nodes[nid].closed {
+                        stats.reopened += 1;
+                        nodes[nid].closed = false;
+                    }
+                    nodes[nid].g = ng;
+                    nodes[nid].parent = id as u32;
+                    nodes[nid].op = oi as u32;
+                    counter += 1;
+                    let hv = nodes[nid].h;
+                    open.push(Reverse((key(ng, hv), hv, counter, nid as u32)));
+                    if preferred {
+                        preferred_open.push(Reverse((key(ng, hv), hv, counter, nid as u32)));
+                    }
+                }
+                continue;
+            }
+            let e = h.evaluate(&next);
+            stats.evaluated += 1;
+            let Some(hv) = e.value else { continue };
+            let nid = states.len() as u32;
+            states.push(next.clone());
+            index.insert(next, nid);
+            nodes.push(Node {
+                state: nid,
+                g: ng,
+                parent: id as u32,
+                op: oi as u32,
+                h: hv,
+                closed: false,
+            });
+            counter += 1;
+            open.push(Reverse((key(ng, hv), hv, counter, nid)));
+            if preferred {
+                preferred_open.push(Reverse((key(ng, hv), hv, counter, nid)));
+            }
+        }
+    }
+}

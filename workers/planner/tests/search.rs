@@ -1,0 +1,198 @@
+//! Search and heuristics on small problems: every admissible configuration finds the same
+//! optimal cost, admissible estimates never exceed it, unsolvable problems are reported as
+//! such, limits give their own outcomes, and plans validate.
+use foresight_planner::ground::GroundTask;
+use foresight_planner::heuristics::relaxed::RelaxedTask;
+use foresight_planner::heuristics::HeuristicKind;
+use foresight_planner::pddl::{parse_domain, parse_problem};
+use foresight_planner::search::{search, Outcome, SearchConfig, SearchKind};
+use foresight_planner::validate::{parse_plan, validate};
+use proptest::prelude::*;
+
+const DOMAIN: &str = "(define (domain carry)
+  (:requirements :strips :typing :negative-preconditions :equality :action-costs)
+  (:types place ball - object)
+  (:predicates (robot ?p - place) (at ?b - ball ?p - place) (held ?b - ball) (free) (painted ?b - ball) (studio ?p - place))
+  (:functions (d ?a ?b - place) - number (total-cost) - number)
+  (:action go :parameters (?a ?b - place) :precondition (and (robot ?a) (not (= ?a ?b)))
+    :effect (and (not (robot ?a)) (robot ?b) (increase (total-cost) (d ?a ?b))))
+  (:action pick :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (at ?x ?p) (free))
+    :effect (and (held ?x) (not (at ?x ?p)) (not (free)) (increase (total-cost) 10)))
+  (:action drop :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (held ?x))
+    :effect (and (at ?x ?p) (not (held ?x)) (free) (increase (total-cost) 10)))
+  (:action paint :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (studio ?p) (held ?x) (not (painted ?x)))
+    :effect (and (painted ?x) (increase (total-cost) 5))))";
+
+/// A line of `n` places with distance 7·|i−j|, balls at given places, a goal, a studio at 0.
+fn problem(n: usize, balls: &[usize], goal: &str) -> String {
+    let places: Vec<String> = (0..n).map(|i| format!("p{i}")).collect();
+    let mut init = String::from("(robot p0) (free) (studio p0)");
+    for (k, &b) in balls.iter().enumerate() {
+        init.push_str(&format!(" (at b{k} p{b})"));
+    }
+    for i in 0..n {
+        for j in 0..n {
+            init.push_str(&format!(" (= (d p{i} p{j}) {})", 7 * i.abs_diff(j)));
+        }
+    }
+    let balls: Vec<String> = (0..balls.len()).map(|k| format!("b{k}")).collect();
+    format!(
+        "(define (problem t) (:domain carry) (:objects {} - place {} - ball) (:init {init}) (:goal {goal}) (:metric minimize (total-cost)))",
+        places.join(" "),
+        balls.join(" ")
+    )
+}
+
+fn solve(ptext: &str, config: &SearchConfig) -> (Outcome, Option<u64>) {
+    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+    let p = parse_problem("p.pddl", ptext).unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let init = task.initial_state(&p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    let (outcome, stats) = search(&task, &init, &goal, config);
+    if let Outcome::Solved { plan, cost } = &outcome {
+        let text = foresight_planner::plan::sas_plan(&task, plan, *cost, false);
+        assert!(text.ends_with(&format!("; cost = {cost} (general cost)\n")));
+        assert_eq!(
+            validate(&domain, &p, &parse_plan(&text).unwrap()).unwrap(),
+            *cost
+        );
+    }
+    (outcome, stats.initial_h)
+}
+
+fn astar(h: HeuristicKind) -> SearchConfig {
+    SearchConfig {
+        kind: SearchKind::Astar,
+        heuristic: h,
+        ..Default::default()
+    }
+}
+
+fn cost(o: &Outcome) -> u64 {
+    match o {
+        Outcome::Solved { cost, .. } => *cost,
+        other => panic!("not solved: {other:?}"),
+    }
+}
+
+#[test]
+fn all_heuristics_agree_on_a_small_problem() {
+    let p = problem(
+        4,
+        &[3, 2],
+        "(and (at b0 p1) (painted b1) (at b1 p3) (free))",
+    );
+    let optimal = cost(&solve(&p, &astar(HeuristicKind::Lmcut)).0);
+    assert_eq!(cost(&solve(&p, &astar(HeuristicKind::Hmax)).0), optimal);
+    // b1: go p2 (14) pick (10) go p0 (14) paint (5) go p3 (21) drop (10) = 74; b0 on the way.
+    let inadmissible = [HeuristicKind::Ff, HeuristicKind::Hadd];
+    for h in inadmissible {
+        assert!(cost(&solve(&p, &astar(h)).0) >= optimal);
+        let greedy = SearchConfig {
+            kind: SearchKind::Greedy,
+            heuristic: h,
+            preferred_operators: true,
+            ..Default::default()
+        };
+        assert!(cost(&solve(&p, &greedy).0) >= optimal);
+        let weighted = SearchConfig {
+            kind: SearchKind::WeightedAstar(2.0),
+            heuristic: h,
+            ..Default::default()
+        };
+        assert!(cost(&solve(&p, &weighted).0) >= optimal);
+    }
+    assert!(optimal > 0);
+}
+
+#[test]
+fn unsolvable_and_limits_are_distinct_outcomes() {
+    // Nothing can be at two places at once.
+    let p = problem(3, &[1], "(and (at b0 p0) (at b0 p2))");
+    assert_eq!(
+        solve(&p, &astar(HeuristicKind::Lmcut)).0,
+        Outcome::Unsolvable
+    );
+    assert_eq!(
+        solve(&p, &astar(HeuristicKind::Hmax)).0,
+        Outcome::Unsolvable
+    );
+    // Holding two balls at once is impossible but not visible to the relaxation: the search
+    // space must be exhausted, and still the answer is Unsolvable.
+    let p = problem(3, &[1, 2], "(and (held b0) (held b1))");
+    assert_eq!(
+        solve(&p, &astar(HeuristicKind::Lmcut)).0,
+        Outcome::Unsolvable
+    );
+    let p = problem(
+        6,
+        &[5, 4, 3],
+        "(and (at b0 p0) (at b1 p0) (at b2 p0) (painted b0) (painted b1) (painted b2))",
+    );
+    let limited = SearchConfig {
+        expansion_limit: Some(3),
+        ..astar(HeuristicKind::Hmax)
+    };
+    assert!(matches!(solve(&p, &limited).0, Outcome::LimitReached(_)));
+    let timed = SearchConfig {
+        time_limit: Some(std::time::Duration::ZERO),
+        ..astar(HeuristicKind::Hmax)
+    };
+    assert_eq!(solve(&p, &timed).0, Outcome::Timeout);
+}
+
+#[test]
+fn quantified_and_disjunctive_goals() {
+    let p = problem(
+        3,
+        &[1, 2],
+        "(and (forall (?b - ball) (not (at ?b p2))) (free))",
+    );
+    let c = cost(&solve(&p, &astar(HeuristicKind::Lmcut)).0);
+    assert_eq!(c, 14 + 10 + 7 + 10); // to p2, pick b1, to p1 (next door), drop
+    let p = problem(3, &[1, 2], "(and (exists (?b - ball) (painted ?b)) (free))");
+    let c = cost(&solve(&p, &astar(HeuristicKind::Lmcut)).0);
+    assert_eq!(c, 7 + 10 + 7 + 5 + 10); // fetch b0 from p1, paint at p0, drop
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// hmax ≤ LM-cut ≤ optimal cost at the initial state, and A* finds the same optimum with
+    /// both.
+    #[test]
+    fn admissible_heuristics_never_overestimate(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>()) {
+        let balls: Vec<usize> = balls.into_iter().map(|b| b % n).collect();
+        let mut goal = String::from("(and (free)");
+        for (k, t) in targets.iter().enumerate().take(balls.len()) {
+            goal.push_str(&format!(" (at b{k} p{})", t % n));
+        }
+        if paint {
+            goal.push_str(" (painted b0)");
+        }
+        goal.push(')');
+        let p = problem(n, &balls, &goal);
+        let (o_lm, h_lm) = solve(&p, &astar(HeuristicKind::Lmcut));
+        let (o_max, h_max) = solve(&p, &astar(HeuristicKind::Hmax));
+        let c = cost(&o_lm);
+        prop_assert_eq!(c, cost(&o_max));
+        prop_assert!(h_max.unwrap() <= h_lm.unwrap());
+        prop_assert!(h_lm.unwrap() <= c, "lmcut {} > optimum {}", h_lm.unwrap(), c);
+    }
+}
+
+#[test]
+fn relaxed_task_has_complements_for_negated_atoms() {
+    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+    let p = parse_problem(
+        "p.pddl",
+        &problem(2, &[1], "(and (not (painted b0)) (free))"),
+    )
+    .unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    let relaxed = RelaxedTask::new(&task, &goal);
+    // `painted b0` occurs negated in paint's precondition and in the goal: one complement.
+    assert_eq!(relaxed.complements.len(), 1);
+}
