@@ -4,7 +4,9 @@
 //! set of objects and static facts, reused for every initial state and goal; [`search`] runs
 //! A*, weighted A* and greedy best-first search with the heuristics in [`heuristics`]
 //! (hmax, hadd, FF, LM-cut); [`validate`] simulates plans on the PDDL semantics directly,
-//! independently of grounding; [`plan`] writes plans in Fast Downward's `sas_plan` format.
+//! independently of grounding; [`plan`] writes plans in Fast Downward's `sas_plan` format;
+//! [`problem`] holds the project's domains and builds problems from environments, and
+//! [`world`] plans in an environment straight from its states and task goals.
 #![deny(missing_docs)]
 
 pub mod ground;
@@ -14,3 +16,4 @@ pub mod plan;
 pub mod problem;
 pub mod search;
 pub mod validate;
+pub mod world;

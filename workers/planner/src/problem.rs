@@ -1,11 +1,14 @@
 //! The project's domains (`domains/*.pddl`, embedded in the binary and parsed at run time)
-//! and PDDL problems generated from an environment, a state and a task.
-use crate::pddl::{parse_domain, Domain, ParseError};
+//! and PDDL problems generated from an environment, a state and a task: as a [`Problem`]
+//! syntax tree (what grounding reads, no text involved) and as text (for export and
+//! cross-checks), both from the same facts.
+use crate::pddl::{
+    parse_domain, Atom as PAtom, Condition, Domain, ParseError, Pos, Problem, Term, Typed,
+};
 use foresight_schema::{
-    Atom, Contents, Domain as WorldDomain, Environment, Goal, Location, ObjectLocation, State,
+    Atom, Domain as WorldDomain, Environment, Goal, Location, ObjectLocation, State,
 };
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write;
 
 /// The home domain's text.
 pub const HOME_DOMAIN: &str = include_str!("../domains/home.pddl");
@@ -91,58 +94,23 @@ pub fn names_of(env: &Environment) -> Names {
     n
 }
 
-/// A problem in PDDL text for `task_goal` from `state` of `env`.
-pub fn problem_text(env: &Environment, state: &State, task_id: &str, task_goal: &Goal) -> String {
-    let mut names = names_of(env);
-    let loc = |n: &mut Names, l: Location| match l {
-        Location::Start => n.name("start"),
-        Location::Container(i) => n.name(&env.containers[i].id),
-    };
-    let mut s = String::new();
-    let problem_name = names.clone().name(&format!("{}-{}", env.id, task_id));
-    writeln!(s, "; {} / task {task_id}", env.id).unwrap();
-    writeln!(s, "(define (problem {problem_name})").unwrap();
-    writeln!(s, "  (:domain {})", env.domain.as_str()).unwrap();
-    writeln!(s, "  (:objects").unwrap();
-    writeln!(s, "    start - location").unwrap();
-    for c in &env.containers {
-        writeln!(s, "    {} - container", names.name(&c.id)).unwrap();
-    }
+/// A ground fact: predicate and object names.
+pub type Fact = (String, Vec<String>);
+
+fn fact(p: &str, args: &[&str]) -> Fact {
+    (p.to_string(), args.iter().map(|a| a.to_string()).collect())
+}
+
+/// The facts of `env` that no action changes: placement rules, item and container properties,
+/// the count successor relation.
+pub fn static_facts(env: &Environment, names: &mut Names) -> Vec<Fact> {
+    let mut out = Vec::new();
     for o in &env.objects {
-        writeln!(s, "    {} - item", names.name(&o.id)).unwrap();
-    }
-    if env.domain == WorldDomain::Home {
-        let counts: Vec<String> = (0..=HOME_COUNTS).map(|k| format!("n{k}")).collect();
-        writeln!(s, "    {} - count", counts.join(" ")).unwrap();
-    }
-    writeln!(s, "  )").unwrap();
-    writeln!(s, "  (:init").unwrap();
-    writeln!(s, "    (robot-at {})", loc(&mut names, state.robot)).unwrap();
-    match state.holding {
-        None => writeln!(s, "    (hand-free)").unwrap(),
-        Some(o) => writeln!(s, "    (holding {})", names.name(&env.objects[o].id)).unwrap(),
-    }
-    for (o, os) in env.objects.iter().zip(&state.objects) {
         let on = names.name(&o.id);
-        if let ObjectLocation::In(c) = os.location {
-            writeln!(s, "    (at {on} {})", names.name(&env.containers[c].id)).unwrap();
-        }
         for &c in &o.allowed_containers {
-            writeln!(
-                s,
-                "    (allowed {on} {})",
-                names.name(&env.containers[c].id)
-            )
-            .unwrap();
+            out.push(fact("allowed", &[&on, &names.name(&env.containers[c].id)]));
         }
         if env.domain == WorldDomain::Restaurant {
-            if os.dirty {
-                writeln!(s, "    (dirty {on})").unwrap();
-            }
-            match os.filled_with {
-                Some(x) => writeln!(s, "    (filled {on} {})", x.as_str()).unwrap(),
-                None => writeln!(s, "    (empty {on})").unwrap(),
-            }
             let a = o.attributes;
             let flags = [
                 ("washable", a.washable),
@@ -158,7 +126,7 @@ pub fn problem_text(env: &Environment, state: &State, task_id: &str, task_goal: 
             ];
             for (p, on_) in flags {
                 if on_ {
-                    writeln!(s, "    ({p} {on})").unwrap();
+                    out.push(fact(p, &[&on]));
                 }
             }
         }
@@ -175,95 +143,203 @@ pub fn problem_text(env: &Environment, state: &State, task_id: &str, task_goal: 
                     ("prep-surface", a.prep_surface),
                 ] {
                     if on {
-                        writeln!(s, "    ({p} {cn})").unwrap();
+                        out.push(fact(p, &[&cn]));
                     }
                 }
             }
         }
         WorldDomain::Home => {
             for k in 0..HOME_COUNTS {
-                writeln!(s, "    (next n{k} n{})", k + 1).unwrap();
-            }
-            for (ci, c) in env.containers.iter().enumerate() {
-                writeln!(
-                    s,
-                    "    (load {} n{})",
-                    names.name(&c.id),
-                    state.load_of(ci).min(HOME_COUNTS as usize)
-                )
-                .unwrap();
+                out.push(fact("next", &[&format!("n{k}"), &format!("n{}", k + 1)]));
             }
         }
     }
+    out
+}
+
+/// The facts of `state` that actions change: robot, hand, placements, dirt, contents, loads.
+pub fn fluent_facts(env: &Environment, state: &State, names: &mut Names) -> Vec<Fact> {
+    let mut out = Vec::new();
+    let robot = match state.robot {
+        Location::Start => names.name("start"),
+        Location::Container(i) => names.name(&env.containers[i].id),
+    };
+    out.push(fact("robot-at", &[&robot]));
+    match state.holding {
+        None => out.push(fact("hand-free", &[])),
+        Some(o) => out.push(fact("holding", &[&names.name(&env.objects[o].id)])),
+    }
+    for (o, os) in env.objects.iter().zip(&state.objects) {
+        let on = names.name(&o.id);
+        if let ObjectLocation::In(c) = os.location {
+            out.push(fact("at", &[&on, &names.name(&env.containers[c].id)]));
+        }
+        if env.domain == WorldDomain::Restaurant {
+            if os.dirty {
+                out.push(fact("dirty", &[&on]));
+            }
+            match os.filled_with {
+                Some(x) => out.push(fact("filled", &[&on, x.as_str()])),
+                None => out.push(fact("empty", &[&on])),
+            }
+        }
+    }
+    if env.domain == WorldDomain::Home {
+        for (ci, c) in env.containers.iter().enumerate() {
+            let load = state.load_of(ci).min(HOME_COUNTS as usize);
+            out.push(fact("load", &[&names.name(&c.id), &format!("n{load}")]));
+        }
+    }
+    out
+}
+
+/// The problem of reaching `goal` from `state` (or, without a state, just the objects and
+/// static facts of `env`: what grounding needs).
+pub fn problem_ast(
+    env: &Environment,
+    state: Option<&State>,
+    name: &str,
+    goal: Option<&Goal>,
+) -> Problem {
+    let mut names = names_of(env);
+    let mut objects = vec![Typed {
+        name: "start".into(),
+        type_name: "location".into(),
+    }];
+    for c in &env.containers {
+        objects.push(Typed {
+            name: names.name(&c.id),
+            type_name: "container".into(),
+        });
+    }
+    for o in &env.objects {
+        objects.push(Typed {
+            name: names.name(&o.id),
+            type_name: "item".into(),
+        });
+    }
+    if env.domain == WorldDomain::Home {
+        for k in 0..=HOME_COUNTS {
+            objects.push(Typed {
+                name: format!("n{k}"),
+                type_name: "count".into(),
+            });
+        }
+    }
+    let mut facts = static_facts(env, &mut names);
+    if let Some(state) = state {
+        facts.extend(fluent_facts(env, state, &mut names));
+    }
+    let init = facts
+        .into_iter()
+        .map(|(predicate, args)| PAtom {
+            predicate,
+            args: args.into_iter().map(Term::Const).collect(),
+            pos: Pos::default(),
+        })
+        .collect();
     let locations: Vec<Location> = std::iter::once(Location::Start)
         .chain((0..env.containers.len()).map(Location::Container))
         .collect();
+    let mut numeric_init = Vec::new();
     for &a in &locations {
         for &b in &locations {
             if a != b {
-                let (na, nb) = (loc(&mut names, a), loc(&mut names, b));
-                writeln!(
-                    s,
-                    "    (= (distance {na} {nb}) {})",
-                    env.move_costs.between(a, b)
-                )
-                .unwrap();
+                let (na, nb) = (
+                    names.name(env.location_id(a)),
+                    names.name(env.location_id(b)),
+                );
+                numeric_init.push((
+                    "distance".to_string(),
+                    vec![na, nb],
+                    env.move_costs.between(a, b) as i64,
+                ));
             }
         }
     }
-    writeln!(s, "  )").unwrap();
-    writeln!(s, "  (:goal {})", goal_text(env, &mut names, task_goal)).unwrap();
-    writeln!(s, "  (:metric minimize (total-cost))").unwrap();
-    writeln!(s, ")").unwrap();
-    s
+    Problem {
+        name: names.clone().name(name),
+        domain: env.domain.as_str().to_string(),
+        objects,
+        init,
+        numeric_init,
+        goal: goal.map_or(Condition::And(Vec::new()), |g| {
+            goal_condition(env, &mut names, g)
+        }),
+        minimize_total_cost: true,
+    }
 }
 
-/// A goal formula in PDDL; quantifiers over a category become `and`/`or` over its objects.
-pub fn goal_text(env: &Environment, names: &mut Names, goal: &Goal) -> String {
+/// A problem in PDDL text for `task_goal` from `state` of `env`.
+pub fn problem_text(env: &Environment, state: &State, task_id: &str, task_goal: &Goal) -> String {
+    let p = problem_ast(
+        env,
+        Some(state),
+        &format!("{}-{}", env.id, task_id),
+        Some(task_goal),
+    );
+    format!(
+        "; {} / task {task_id}\n{}",
+        env.id,
+        crate::pddl::write::problem(&p)
+    )
+}
+
+fn patom(predicate: &str, args: Vec<Term>) -> Condition {
+    Condition::Atom(PAtom {
+        predicate: predicate.into(),
+        args,
+        pos: Pos::default(),
+    })
+}
+
+/// A task goal as a PDDL condition; quantifiers over a category become `and`/`or` over its
+/// objects, quantifiers over every object stay quantifiers over `item`.
+pub fn goal_condition(env: &Environment, names: &mut Names, goal: &Goal) -> Condition {
     let mut vars = BTreeMap::new();
-    render_goal(env, names, goal, &mut vars)
+    convert_goal(env, names, goal, &mut vars)
 }
 
-fn render_goal(
+fn convert_goal(
     env: &Environment,
     names: &mut Names,
     goal: &Goal,
-    vars: &mut BTreeMap<String, String>,
-) -> String {
-    let term = |names: &mut Names, t: &str| -> String {
-        match vars.get(t) {
-            Some(v) => v.clone(),
-            None => names.name(t),
-        }
+    vars: &mut BTreeMap<String, Term>,
+) -> Condition {
+    let term = |names: &mut Names, vars: &BTreeMap<String, Term>, t: &str| -> Term {
+        vars.get(t)
+            .cloned()
+            .unwrap_or_else(|| Term::Const(names.name(t)))
     };
     match goal {
         Goal::Atom(a) => match a {
-            Atom::At { object, container } => {
-                format!("(at {} {})", term(names, object), term(names, container))
-            }
-            Atom::Holding { object } => format!("(holding {})", term(names, object)),
-            Atom::HandFree => "(hand-free)".into(),
-            Atom::Dirty { object } => format!("(dirty {})", term(names, object)),
-            Atom::FilledWith { object, contents } => format!(
-                "(filled {} {})",
-                term(names, object),
-                contents_name(*contents)
+            Atom::At { object, container } => patom(
+                "at",
+                vec![term(names, vars, object), term(names, vars, container)],
             ),
-            Atom::RobotAt { location } => format!("(robot-at {})", term(names, location)),
+            Atom::Holding { object } => patom("holding", vec![term(names, vars, object)]),
+            Atom::HandFree => patom("hand-free", vec![]),
+            Atom::Dirty { object } => patom("dirty", vec![term(names, vars, object)]),
+            Atom::FilledWith { object, contents } => patom(
+                "filled",
+                vec![
+                    term(names, vars, object),
+                    Term::Const(contents.as_str().into()),
+                ],
+            ),
+            Atom::RobotAt { location } => patom("robot-at", vec![term(names, vars, location)]),
         },
-        Goal::Not(g) => format!("(not {})", render_goal(env, names, g, vars)),
-        Goal::And(gs) | Goal::Or(gs) => {
-            let op = if matches!(goal, Goal::And(_)) {
-                "and"
-            } else {
-                "or"
-            };
-            let parts: Vec<String> = gs
-                .iter()
-                .map(|g| render_goal(env, names, g, vars))
-                .collect();
-            format!("({op} {})", parts.join(" "))
-        }
+        Goal::Not(g) => Condition::Not(Box::new(convert_goal(env, names, g, vars))),
+        Goal::And(gs) => Condition::And(
+            gs.iter()
+                .map(|g| convert_goal(env, names, g, vars))
+                .collect(),
+        ),
+        Goal::Or(gs) => Condition::Or(
+            gs.iter()
+                .map(|g| convert_goal(env, names, g, vars))
+                .collect(),
+        ),
         Goal::Exists {
             var,
             category,
@@ -277,33 +353,34 @@ fn render_goal(
             let exists = matches!(goal, Goal::Exists { .. });
             match category {
                 None => {
-                    let v = format!("?{}", var.trim_start_matches('?'));
-                    vars.insert(var.clone(), v.clone());
-                    let inner = render_goal(env, names, body, vars);
+                    let v = var.trim_start_matches('?').to_string();
+                    vars.insert(var.clone(), Term::Var(v.clone()));
+                    let inner = Box::new(convert_goal(env, names, body, vars));
                     vars.remove(var);
-                    format!(
-                        "({} ({v} - item) {inner})",
-                        if exists { "exists" } else { "forall" }
-                    )
+                    let typed = vec![Typed {
+                        name: v,
+                        type_name: "item".into(),
+                    }];
+                    if exists {
+                        Condition::Exists(typed, inner)
+                    } else {
+                        Condition::Forall(typed, inner)
+                    }
                 }
                 Some(cat) => {
                     let mut parts = Vec::new();
                     for o in env.objects.iter().filter(|o| &o.category == cat) {
-                        vars.insert(var.clone(), names.name(&o.id));
-                        parts.push(render_goal(env, names, body, vars));
+                        vars.insert(var.clone(), Term::Const(names.name(&o.id)));
+                        parts.push(convert_goal(env, names, body, vars));
                     }
                     vars.remove(var);
-                    format!(
-                        "({} {})",
-                        if exists { "or" } else { "and" },
-                        parts.join(" ")
-                    )
+                    if exists {
+                        Condition::Or(parts)
+                    } else {
+                        Condition::And(parts)
+                    }
                 }
             }
         }
     }
-}
-
-fn contents_name(c: Contents) -> &'static str {
-    c.as_str()
 }

@@ -1,99 +1,118 @@
-//! Every task of generated distributions is solvable from random states: problems generated
-//! as PDDL text, parsed, grounded, solved (greedy best-first search with FF and preferred
-//! operators, which is complete), and every plan validated independently.
+//! Every task of generated distributions is solvable from random states. Each environment is
+//! grounded once ([`EnvPlanner`]); every plan is validated independently against the PDDL
+//! text of its problem; and for a sample of tasks, the text route (export, parse, ground)
+//! gives a plan of the same cost as the direct route.
 use foresight_planner::ground::GroundTask;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::pddl::{parse_domain, parse_problem};
 use foresight_planner::problem::{domain_text, problem_text};
 use foresight_planner::search::{search, Outcome, SearchConfig, SearchKind};
 use foresight_planner::validate::{parse_plan, validate};
+use foresight_planner::world::EnvPlanner;
 use foresight_world::home::{self, HomeSettings};
 use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
 use foresight_world::states;
 use std::time::Duration;
 
-fn solve_all(env: &foresight_schema::Environment, state_seed: u64, limit: usize) -> (usize, u128) {
+fn greedy() -> SearchConfig {
+    SearchConfig {
+        kind: SearchKind::Greedy,
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        time_limit: Some(Duration::from_secs(120)),
+        ..Default::default()
+    }
+}
+
+fn solve_all(env: &foresight_schema::Environment, state_seed: u64) -> usize {
     let domain = parse_domain("domain.pddl", domain_text(env.domain)).unwrap();
     let state = states::random_state(env, state_seed).unwrap();
+    let mut planner = EnvPlanner::new(env).unwrap();
     let mut solved = 0;
-    let mut micros = 0;
-    for t in env.tasks.tasks.iter().take(limit) {
+    for (k, t) in env.tasks.tasks.iter().enumerate() {
+        let (outcome, stats) = planner.solve(env, &state, &t.task.goal, &greedy()).unwrap();
+        let Outcome::Solved { plan, cost } = outcome else {
+            panic!("{}: {outcome:?} ({stats:?})", t.task.id)
+        };
         let text = problem_text(env, &state, &t.task.id, &t.task.goal);
         let problem =
             parse_problem("problem.pddl", &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
-        let mut task = GroundTask::new(&domain, &problem).unwrap();
-        let init = task.initial_state(&problem).unwrap();
-        let goal = task.goal(&problem.goal).unwrap();
-        let config = SearchConfig {
-            kind: SearchKind::Greedy,
-            heuristic: HeuristicKind::Ff,
-            preferred_operators: true,
-            time_limit: Some(Duration::from_secs(120)),
-            ..Default::default()
-        };
-        let (outcome, stats) = search(&task, &init, &goal, &config);
-        micros += stats.micros as u128;
-        match outcome {
-            Outcome::Solved { plan, cost } => {
-                let text = foresight_planner::plan::sas_plan(&task, &plan, cost, false);
-                let steps = parse_plan(&text).unwrap();
-                let vcost = validate(&domain, &problem, &steps)
-                    .unwrap_or_else(|e| panic!("{}: {e}\n{text}", t.task.id));
-                assert_eq!(vcost, cost, "{}", t.task.id);
-                solved += 1;
-            }
-            other => panic!("{}: {other:?} ({stats:?})", t.task.id),
+        let plan_text = foresight_planner::plan::sas_plan(&planner.task, &plan, cost, false);
+        let steps = parse_plan(&plan_text).unwrap();
+        let vcost = validate(&domain, &problem, &steps)
+            .unwrap_or_else(|e| panic!("{}: {e}\n{plan_text}", t.task.id));
+        assert_eq!(vcost, cost, "{}", t.task.id);
+        if k % 10 == 0 {
+            let mut task = GroundTask::new(&domain, &problem).unwrap();
+            let init = task.initial_state(&problem).unwrap();
+            let goal = task.goal(&problem.goal).unwrap();
+            let (o, _) = search(&task, &init, &goal, &greedy());
+            assert_eq!(
+                o,
+                Outcome::Solved {
+                    plan: o_plan(&o),
+                    cost
+                },
+                "{}: text and direct routes differ",
+                t.task.id
+            );
         }
+        solved += 1;
     }
-    (solved, micros)
+    solved
+}
+
+fn o_plan(o: &Outcome) -> Vec<u32> {
+    match o {
+        Outcome::Solved { plan, .. } => plan.clone(),
+        _ => Vec::new(),
+    }
 }
 
 #[test]
 fn restaurant_tasks_are_solvable() {
     let env =
         restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural).unwrap();
-    let (n, us) = solve_all(&env, 1, usize::MAX);
-    eprintln!("restaurant: {n} tasks solved in {} ms of search", us / 1000);
-    assert_eq!(n, env.tasks.tasks.len());
+    assert_eq!(solve_all(&env, 1), env.tasks.tasks.len());
+}
+
+#[test]
+fn large_restaurant_tasks_are_solvable() {
+    let env =
+        restaurant::generate(4, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
+    assert_eq!(solve_all(&env, 2), env.tasks.tasks.len());
 }
 
 #[test]
 fn home_tasks_are_solvable() {
     let env = home::generate(3, HomeSettings { rooms: Some(4) }).unwrap();
-    let (n, us) = solve_all(&env, 1, usize::MAX);
-    eprintln!("home: {n} tasks solved in {} ms of search", us / 1000);
-    assert_eq!(n, env.tasks.tasks.len());
+    assert_eq!(solve_all(&env, 1), env.tasks.tasks.len());
 }
 
 #[test]
-#[ignore = "diagnostic: per-task statistics"]
+#[ignore = "diagnostic: per-task statistics of the optimal configuration"]
 fn restaurant_task_statistics() {
     let env =
         restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural).unwrap();
-    let domain = parse_domain("domain.pddl", domain_text(env.domain)).unwrap();
     let state = states::random_state(&env, 1).unwrap();
+    let mut planner = EnvPlanner::new(&env).unwrap();
     for t in env.tasks.tasks.iter().step_by(7) {
-        let text = problem_text(&env, &state, &t.task.id, &t.task.goal);
-        let problem = parse_problem("problem.pddl", &text).unwrap();
-        let mut task = GroundTask::new(&domain, &problem).unwrap();
-        let init = task.initial_state(&problem).unwrap();
-        let goal = task.goal(&problem.goal).unwrap();
-        for h in [HeuristicKind::Lmcut, HeuristicKind::Ff] {
+        for h in [HeuristicKind::Lmcut, HeuristicKind::Hmax] {
             let config = SearchConfig {
                 heuristic: h,
                 time_limit: Some(Duration::from_secs(20)),
                 ..Default::default()
             };
-            let (outcome, stats) = search(&task, &init, &goal, &config);
+            let (outcome, stats) = planner.solve(&env, &state, &t.task.goal, &config).unwrap();
             let cost = match outcome {
                 Outcome::Solved { cost, .. } => cost as i64,
                 _ => -1,
             };
             eprintln!(
-                "{:40} {h:?} ops={} cost={cost} exp={} h0={:?} {} ms",
+                "{:40} {h:?} cost={cost} exp={} eval={} h0={:?} {} ms",
                 t.task.id,
-                task.operators.len(),
                 stats.expanded,
+                stats.evaluated,
                 stats.initial_h,
                 stats.micros / 1000
             );

@@ -4,6 +4,7 @@
 pub mod ast;
 pub mod parse;
 pub mod sexpr;
+pub mod write;
 
 pub use ast::*;
 pub use parse::{parse_domain, parse_problem};
