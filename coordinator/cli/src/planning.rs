@@ -41,7 +41,9 @@ pub fn plan(a: PlanArgs) -> Outcome {
             anyhow!("--timeout must be a positive number of seconds"),
         ));
     }
+    let started = std::time::Instant::now();
     let (domain, problem) = load(&a.domain, &a.problem)?;
+    let parsed = started.elapsed();
     let mut task = GroundTask::new(&domain, &problem).map_err(|e| bad_task(&a.problem, e))?;
     let init = task
         .initial_state(&problem)
@@ -49,6 +51,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
     let goal = task
         .goal(&problem.goal)
         .map_err(|e| bad_task(&a.problem, e))?;
+    let grounded = started.elapsed() - parsed;
     let config = SearchConfig {
         kind: match a.search {
             SearchArg::Astar => SearchKind::Astar,
@@ -71,6 +74,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
     let stats_json = serde_json::json!({
         "expanded": stats.expanded, "generated": stats.generated, "evaluated": stats.evaluated,
         "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": stats.micros as f64 / 1000.0,
+        "parse_ms": parsed.as_secs_f64() * 1000.0, "ground_ms": grounded.as_secs_f64() * 1000.0,
         "operators": task.operators.len(), "atoms": task.atoms.len(),
     });
     match outcome {

@@ -1,7 +1,8 @@
 ; foresight's restaurant domain (costs from the authors' restaurant planner, reference.md):
 ; move = grid path length between access poses, pick 100, place 100, fill at the fountain
 ; 1000, refill from a water jar at the same place 50, pour 200, drain 50, make-coffee 50,
-; wash 200, make-fruit-bowl 100, apply-spread 100. Containers are unbounded.
+; wash 200, make-fruit-bowl 100, apply-spread 100. Containers are unbounded. Only liquids
+; (water, coffee) are poured, from one fillable item into another.
 (define (domain restaurant)
   (:requirements :strips :typing :negative-preconditions :equality :action-costs)
   (:types
@@ -17,6 +18,7 @@
     (dirty ?i - item)
     (filled ?i - item ?x - contents)
     (empty ?i - item)
+    (liquid ?x - contents)
     ; static properties of items
     (washable ?i - item)
     (fillable ?i - item)
@@ -68,8 +70,8 @@
 
   (:action pour
     :parameters (?i ?j - item ?c - container ?x - contents)
-    :precondition (and (robot-at ?c) (holding ?i) (filled ?i ?x) (not (= ?i ?j))
-                       (at ?j ?c) (fillable ?j) (empty ?j) (not (dirty ?j)))
+    :precondition (and (robot-at ?c) (holding ?i) (fillable ?i) (liquid ?x) (filled ?i ?x)
+                       (not (= ?i ?j)) (at ?j ?c) (fillable ?j) (empty ?j) (not (dirty ?j)))
     :effect (and (filled ?j ?x) (not (empty ?j)) (not (filled ?i ?x)) (empty ?i)
                  (increase (total-cost) 200)))
 

@@ -133,6 +133,8 @@ pub fn static_facts(env: &Environment, names: &mut Names) -> Vec<Fact> {
     }
     match env.domain {
         WorldDomain::Restaurant => {
+            out.push(fact("liquid", &["water"]));
+            out.push(fact("liquid", &["coffee"]));
             for c in &env.containers {
                 let cn = names.name(&c.id);
                 let a = c.attributes;

@@ -102,6 +102,9 @@ impl RelaxedTask {
             });
         }
         let facts = atoms + 2 + complements.len();
+        // Only operators that can contribute to the goal matter to any relaxed estimate:
+        // keep those adding a fact the goal needs, transitively through preconditions.
+        let ops = keep_relevant(ops, facts, goal_fact);
         let mut consumers = vec![Vec::new(); facts];
         for (i, o) in ops.iter().enumerate() {
             for &p in &o.pre {
@@ -220,4 +223,34 @@ impl Exploration {
     pub fn reached(&self, o: usize) -> bool {
         self.unsatisfied[o] == 0
     }
+}
+
+/// The operators that add a fact needed for `goal_fact`, transitively through preconditions
+/// (backward relevance); dropping the others changes no hmax, hadd, FF or LM-cut value.
+fn keep_relevant(ops: Vec<RelaxedOp>, facts: usize, goal_fact: u32) -> Vec<RelaxedOp> {
+    let mut producers = vec![Vec::new(); facts];
+    for (i, o) in ops.iter().enumerate() {
+        for &a in &o.add {
+            producers[a as usize].push(i as u32);
+        }
+    }
+    let mut fact_needed = vec![false; facts];
+    let mut op_needed = vec![false; ops.len()];
+    fact_needed[goal_fact as usize] = true;
+    let mut stack = vec![goal_fact];
+    while let Some(f) = stack.pop() {
+        for &o in &producers[f as usize] {
+            if !std::mem::replace(&mut op_needed[o as usize], true) {
+                for &p in &ops[o as usize].pre {
+                    if !std::mem::replace(&mut fact_needed[p as usize], true) {
+                        stack.push(p);
+                    }
+                }
+            }
+        }
+    }
+    ops.into_iter()
+        .zip(op_needed)
+        .filter_map(|(o, keep)| keep.then_some(o))
+        .collect()
 }
