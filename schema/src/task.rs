@@ -149,7 +149,7 @@ pub struct Task {
     pub task_type: TaskType,
     /// A sentence a person can read.
     pub description: String,
-    /// The condition to reach; planners also require the hand to be free at the end.
+    /// The condition to reach; every generated goal includes "hand is free".
     pub goal: Goal,
 }
 

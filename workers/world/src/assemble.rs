@@ -2,6 +2,7 @@
 //! [`Environment`]: grid, access poses, robot start, move costs and task distribution.
 use crate::error::{Result, WorldError};
 use crate::grid::OccupancyGrid;
+use crate::rng::{derived_rng, WorldRng};
 use crate::tasks;
 use foresight_schema::{
     Container, ContainerAttributes, Domain, Door, Environment, EnvironmentSource, MovableObject,
@@ -125,4 +126,30 @@ pub fn assemble(draft: Draft) -> Result<Environment> {
     };
     env.tasks = tasks::generate(&env, draft.task_seed);
     Ok(env)
+}
+
+/// Drafts and assembles with a fresh random stream per attempt (derived from `seed` and the
+/// attempt number) until one succeeds: a draft that cannot be furnished or an environment
+/// with an unreachable location is retried, any other error ends the search.
+pub fn generate_with_attempts(
+    seed: u64,
+    generator: &str,
+    attempts: u64,
+    mut draft: impl FnMut(&mut WorldRng) -> Result<Draft>,
+) -> Result<Environment> {
+    let mut last_error = None;
+    for attempt in 0..attempts {
+        let mut rng = derived_rng(seed, &[generator, &attempt.to_string()]);
+        match draft(&mut rng).and_then(assemble) {
+            Ok(env) => return Ok(env),
+            Err(e @ (WorldError::Unreachable { .. } | WorldError::Generation(_))) => {
+                last_error = Some(e)
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Err(WorldError::Generation(format!(
+        "no valid {generator} for seed {seed} after {attempts} attempts; last problem: {}",
+        last_error.map(|e| e.to_string()).unwrap_or_default()
+    )))
 }

@@ -1,14 +1,14 @@
 //! The home generator: ProcTHOR-like houses of 1 to 14 rooms from a seed. Floor plans by
 //! recursive splitting, doors on a spanning tree of adjacent rooms, receptacles typical of
 //! each room type, and pickable objects on compatible receptacles (capacity 7).
-use crate::assemble::{assemble, ContainerDraft, Draft};
+use crate::assemble::{generate_with_attempts, ContainerDraft, Draft};
 use crate::catalog::{
     home_catalog, FILLABLE, HOME_CAPACITY, MOVABLE_RECEPTACLES, SLICABLE, WASHABLE,
 };
 use crate::error::{Result, WorldError};
 use crate::placement::{place, KeepClear, Placement};
 use crate::restaurant::longest_shared_wall;
-use crate::rng::{derived_rng, WorldRng};
+use crate::rng::WorldRng;
 use foresight_schema::geometry::{polygon_area, polygon_centroid};
 use foresight_schema::{
     ContainerAttributes, Domain, Door, Environment, EnvironmentSource, MovableObject,
@@ -181,9 +181,7 @@ pub fn generate(seed: u64, settings: HomeSettings) -> Result<Environment> {
         }
     }
     let settings_json = serde_json::to_value(settings).expect("settings serialise");
-    let mut last_error = None;
-    for attempt in 0..ATTEMPTS {
-        let mut rng = derived_rng(seed, &["home", &attempt.to_string()]);
+    generate_with_attempts(seed, "home", ATTEMPTS, |rng| {
         let n_rooms = settings
             .rooms
             .unwrap_or_else(|| rng.random_range(1..=MAX_ROOMS));
@@ -192,23 +190,8 @@ pub fn generate(seed: u64, settings: HomeSettings) -> Result<Environment> {
             seed,
             settings: settings_json.clone(),
         };
-        let draft = match draft_house(&mut rng, seed, n_rooms as usize, source) {
-            Ok(d) => d,
-            Err(e) => {
-                last_error = Some(e);
-                continue;
-            }
-        };
-        match assemble(draft) {
-            Ok(env) => return Ok(env),
-            Err(e @ WorldError::Unreachable { .. }) => last_error = Some(e),
-            Err(e) => return Err(e),
-        }
-    }
-    Err(WorldError::Generation(format!(
-        "no valid house for seed {seed} after {ATTEMPTS} attempts; last problem: {}",
-        last_error.map(|e| e.to_string()).unwrap_or_default()
-    )))
+        draft_house(rng, seed, n_rooms as usize, source)
+    })
 }
 
 #[derive(Clone, Copy)]

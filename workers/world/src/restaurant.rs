@@ -1,10 +1,10 @@
 //! The restaurant generator: a kitchen and a serving room joined by a 2 m door, kitchen
 //! appliances and shelves along the walls, serving tables, and the authors' movable items
 //! with a scale knob for large restaurants.
-use crate::assemble::{assemble, ContainerDraft, Draft};
+use crate::assemble::{generate_with_attempts, ContainerDraft, Draft};
 use crate::error::{Result, WorldError};
 use crate::placement::{place, KeepClear, Placement};
-use crate::rng::{derived_rng, WorldRng};
+use crate::rng::WorldRng;
 use foresight_schema::geometry::{polygon_area, polygon_centroid};
 use foresight_schema::{
     ContainerAttributes, Domain, Door, Environment, EnvironmentSource, MovableObject,
@@ -16,8 +16,8 @@ use std::path::Path;
 
 /// Width of the kitchen–serving-room door, metres.
 pub const DOOR_WIDTH: f64 = 2.0;
-/// Radius kept clear of furniture around the door's centre, metres (1 m beyond its jambs).
-pub const DOOR_CLEAR_RADIUS: f64 = DOOR_WIDTH / 2.0 + 1.0;
+/// Clearance kept free of furniture beyond the door's jambs, metres.
+pub const DOOR_CLEARANCE: f64 = 1.0;
 /// Gap kept between containers, metres.
 pub const CONTAINER_GAP: f64 = 0.2;
 /// Smallest and largest container side, metres.
@@ -418,12 +418,10 @@ pub fn generate(
 ) -> Result<Environment> {
     settings.check()?;
     let settings_json = serde_json::to_value(settings).expect("settings serialise");
-    let mut last_error = None;
-    for attempt in 0..ATTEMPTS {
-        let mut rng = derived_rng(seed, &["restaurant", &attempt.to_string()]);
+    generate_with_attempts(seed, "restaurant", ATTEMPTS, |rng| {
         let (layout, source) = match &layouts {
             LayoutSource::Procedural => (
-                procedural_layout(&mut rng, settings),
+                procedural_layout(rng, settings),
                 EnvironmentSource::Generated {
                     generator: "restaurant".into(),
                     seed,
@@ -443,23 +441,8 @@ pub fn generate(
                 )
             }
         };
-        let draft = match furnish(&mut rng, seed, &layout, settings, source) {
-            Ok(d) => d,
-            Err(e) => {
-                last_error = Some(e);
-                continue;
-            }
-        };
-        match assemble(draft) {
-            Ok(env) => return Ok(env),
-            Err(e @ WorldError::Unreachable { .. }) => last_error = Some(e),
-            Err(e) => return Err(e),
-        }
-    }
-    Err(WorldError::Generation(format!(
-        "no valid restaurant for seed {seed} after {ATTEMPTS} attempts; last problem: {}",
-        last_error.map(|e| e.to_string()).unwrap_or_default()
-    )))
+        furnish(rng, seed, &layout, settings, source)
+    })
 }
 
 fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Point2> {
@@ -561,7 +544,7 @@ fn furnish(
     };
     let keep_clear = [KeepClear {
         center: mid,
-        radius: half + 1.0,
+        radius: half + DOOR_CLEARANCE,
     }];
     let mut containers: Vec<ContainerDraft> = Vec::new();
     let mut taken: Vec<Vec<Point2>> = Vec::new();

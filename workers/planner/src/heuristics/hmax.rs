@@ -1,38 +1,50 @@
-//! hmax: the cost of the most expensive precondition chain (admissible).
+//! hmax (the most expensive precondition chain; admissible) and hadd (the sum over
+//! preconditions; inadmissible, more informative): one cost propagation, two combinations.
 use super::relaxed::{Combine, Exploration, RelaxedTask, INFINITE};
 use super::{Evaluation, Heuristic};
 use crate::ground::State;
 
-/// The hmax heuristic.
-pub struct Hmax {
+/// hmax or hadd, by how precondition costs combine.
+pub struct Propagation {
     task: RelaxedTask,
     costs: Vec<u64>,
     exploration: Exploration,
+    combine: Combine,
 }
 
-impl Hmax {
+impl Propagation {
     /// hmax for a relaxed task.
-    pub fn new(task: RelaxedTask) -> Self {
+    pub fn hmax(task: RelaxedTask) -> Self {
+        Self::new(task, Combine::Max)
+    }
+
+    /// hadd for a relaxed task.
+    pub fn hadd(task: RelaxedTask) -> Self {
+        Self::new(task, Combine::Sum)
+    }
+
+    fn new(task: RelaxedTask, combine: Combine) -> Self {
         let costs = task.ops.iter().map(|o| o.cost).collect();
         Self {
             task,
             costs,
             exploration: Exploration::default(),
+            combine,
         }
     }
 }
 
-impl Heuristic for Hmax {
+impl Heuristic for Propagation {
     fn evaluate(&mut self, state: &State) -> Evaluation {
         let h = self
             .exploration
-            .run(&self.task, state, &self.costs, Combine::Max);
+            .run(&self.task, state, &self.costs, self.combine);
         Evaluation {
             value: (h != INFINITE).then_some(h),
             preferred: Vec::new(),
         }
     }
     fn admissible(&self) -> bool {
-        true
+        self.combine == Combine::Max
     }
 }

@@ -1,7 +1,7 @@
 //! Heuristics: each a type implementing [`Heuristic`]. hmax, hadd and FF share the relaxed
-//! exploration in [`relaxed`]; LM-cut builds on hmax with its own cut computation.
+//! exploration in [`relaxed`] (hmax and hadd are one propagation in [`hmax`]); LM-cut builds on
+//! hmax with its own cut computation.
 pub mod ff;
-pub mod hadd;
 pub mod hmax;
 pub mod lmcut;
 pub mod relaxed;
@@ -42,8 +42,8 @@ impl HeuristicKind {
     /// Builds the heuristic for a relaxed task.
     pub fn build(self, task: relaxed::RelaxedTask) -> Box<dyn Heuristic> {
         match self {
-            HeuristicKind::Hmax => Box::new(hmax::Hmax::new(task)),
-            HeuristicKind::Hadd => Box::new(hadd::Hadd::new(task)),
+            HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task)),
+            HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task)),
             HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
             HeuristicKind::Lmcut => Box::new(lmcut::LmCut::new(task)),
         }
