@@ -46,29 +46,32 @@ impl Heuristic for LmCut {
         self.costs.copy_from_slice(&self.base_costs);
         let mut h = 0u64;
         let goal = self.task.goal_fact as usize;
-        loop {
-            let g = self
-                .exploration
-                .run(&self.task, state, &self.costs, Combine::Max);
-            if g == INFINITE {
-                return Evaluation {
-                    value: None,
-                    preferred: Vec::new(),
-                };
+        // A complete exploration: every relaxed-reachable operator must be in the
+        // justification graph, or a cut could miss one and stop being a landmark.
+        let mut g =
+            self.exploration
+                .run_to_completion(&self.task, state, &self.costs, Combine::Max);
+        if g == INFINITE {
+            return Evaluation {
+                value: None,
+                preferred: Vec::new(),
+            };
+        }
+        // Precondition choice: the most expensive precondition of each reached operator
+        // (kept up to date by the incremental updates below).
+        let fc = &self.exploration.fact_cost;
+        for (i, o) in self.task.ops.iter().enumerate() {
+            if self.exploration.reached(i) {
+                self.pcf[i] = *o
+                    .pre
+                    .iter()
+                    .max_by_key(|&&p| fc[p as usize])
+                    .expect("non-empty pre");
             }
+        }
+        loop {
             if g == 0 {
                 break;
-            }
-            // Precondition choice: the most expensive precondition of each reached operator.
-            let fc = &self.exploration.fact_cost;
-            for (i, o) in self.task.ops.iter().enumerate() {
-                if self.exploration.reached(i) {
-                    self.pcf[i] = *o
-                        .pre
-                        .iter()
-                        .max_by_key(|&&p| fc[p as usize])
-                        .expect("non-empty pre");
-                }
             }
             // Goal zone: facts from which the goal is reached by zero-cost justification edges.
             self.in_goal_zone.iter_mut().for_each(|z| *z = false);
@@ -125,6 +128,10 @@ impl Heuristic for LmCut {
             for &o in &cut {
                 self.costs[o] -= m;
             }
+            // hmax after the discount, updated from the cut operators only.
+            g = self
+                .exploration
+                .decrease_max(&self.task, &self.costs, &cut, &mut self.pcf);
         }
         Evaluation {
             value: Some(h),

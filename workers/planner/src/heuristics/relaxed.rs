@@ -168,13 +168,36 @@ pub struct Exploration {
 }
 
 impl Exploration {
-    /// Propagates costs from `state` with operator costs `costs`; returns the goal's cost.
+    /// Propagates costs from `state` with operator costs `costs` until the goal's cost is
+    /// final; returns it. Facts costlier than the goal may be left unexplored.
     pub fn run(
         &mut self,
         task: &RelaxedTask,
         state: &State,
         costs: &[u64],
         combine: Combine,
+    ) -> u64 {
+        self.propagate(task, state, costs, combine, true)
+    }
+
+    /// Like [`Exploration::run`], but gives every reachable fact and operator its final cost.
+    pub fn run_to_completion(
+        &mut self,
+        task: &RelaxedTask,
+        state: &State,
+        costs: &[u64],
+        combine: Combine,
+    ) -> u64 {
+        self.propagate(task, state, costs, combine, false)
+    }
+
+    fn propagate(
+        &mut self,
+        task: &RelaxedTask,
+        state: &State,
+        costs: &[u64],
+        combine: Combine,
+        stop_at_goal: bool,
     ) -> u64 {
         self.fact_cost.clear();
         self.fact_cost.resize(task.facts, INFINITE);
@@ -194,7 +217,7 @@ impl Exploration {
             if c > self.fact_cost[f as usize] {
                 continue;
             }
-            if f == task.goal_fact {
+            if stop_at_goal && f == task.goal_fact {
                 break;
             }
             for &o in &task.consumers[f as usize] {
@@ -206,6 +229,60 @@ impl Exploration {
                 self.unsatisfied[o] -= 1;
                 if self.unsatisfied[o] == 0 {
                     let v = self.op_pre_cost[o].saturating_add(costs[o]);
+                    for &a in &task.ops[o].add {
+                        if v < self.fact_cost[a as usize] {
+                            self.fact_cost[a as usize] = v;
+                            self.supporter[a as usize] = o as u32;
+                            self.heap.push(Reverse((v, a)));
+                        }
+                    }
+                }
+            }
+        }
+        self.fact_cost[task.goal_fact as usize]
+    }
+
+    /// After the costs of the `changed` operators decreased, brings a completed hmax
+    /// propagation (and each operator's costliest precondition `pcf`) up to date, touching
+    /// only what got cheaper; returns the goal's new cost.
+    pub fn decrease_max(
+        &mut self,
+        task: &RelaxedTask,
+        costs: &[u64],
+        changed: &[usize],
+        pcf: &mut [u32],
+    ) -> u64 {
+        self.heap.clear();
+        for &o in changed {
+            let v = self.op_pre_cost[o].saturating_add(costs[o]);
+            for &a in &task.ops[o].add {
+                if v < self.fact_cost[a as usize] {
+                    self.fact_cost[a as usize] = v;
+                    self.supporter[a as usize] = o as u32;
+                    self.heap.push(Reverse((v, a)));
+                }
+            }
+        }
+        while let Some(Reverse((c, f))) = self.heap.pop() {
+            if c > self.fact_cost[f as usize] {
+                continue;
+            }
+            for &o in &task.consumers[f as usize] {
+                let o = o as usize;
+                if self.unsatisfied[o] != 0 || pcf[o] != f {
+                    continue;
+                }
+                // The costliest precondition got cheaper: find the costliest now.
+                let (p, new_max) = task.ops[o]
+                    .pre
+                    .iter()
+                    .map(|&p| (p, self.fact_cost[p as usize]))
+                    .max_by_key(|&(_, c)| c)
+                    .expect("non-empty pre");
+                pcf[o] = p;
+                if new_max < self.op_pre_cost[o] {
+                    self.op_pre_cost[o] = new_max;
+                    let v = new_max.saturating_add(costs[o]);
                     for &a in &task.ops[o].add {
                         if v < self.fact_cost[a as usize] {
                             self.fact_cost[a as usize] = v;
