@@ -123,6 +123,14 @@ fn exit_codes_for_unsolvable_timeout_bad_input_and_invalid_plans() {
         "0.0000001".into(),
     ]);
     assert_eq!(c, Some(20));
+    let (c, e) = code(&[
+        "plan".into(),
+        s(&d),
+        s(&solvable),
+        "--max-expansions".into(),
+        "0".into(),
+    ]);
+    assert_eq!(c, Some(21), "{e}");
     let truncated = dir.path().join("t.pddl");
     std::fs::write(
         &truncated,

@@ -192,6 +192,12 @@ pub struct PlanArgs {
     /// Wall-clock limit in seconds.
     #[arg(long)]
     pub timeout: Option<f64>,
+    /// Stop after this many expansions.
+    #[arg(long)]
+    pub max_expansions: Option<u64>,
+    /// Stop when stored states exceed this many MiB (approximate).
+    #[arg(long)]
+    pub memory_limit_mb: Option<u64>,
     /// Also write the plan to this file.
     #[arg(long)]
     pub plan_out: Option<PathBuf>,

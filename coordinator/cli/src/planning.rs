@@ -66,7 +66,8 @@ pub fn plan(a: PlanArgs) -> Outcome {
         },
         preferred_operators: a.heuristic == HeuristicArg::Ff,
         time_limit: a.timeout.map(Duration::from_secs_f64),
-        ..Default::default()
+        expansion_limit: a.max_expansions,
+        memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),
     };
     let (outcome, stats) = search(&task, &init, &goal, &config);
     let optimal = a.search == SearchArg::Astar

@@ -163,6 +163,8 @@ fn run(
     });
     open.push(Reverse((key(0, h0), h0, counter, 0)));
     let mut preferred_now: Vec<u32> = e.preferred;
+    preferred_now.sort_unstable();
+    let mut helpful: HashMap<u32, Vec<u32>> = HashMap::new();
     let use_preferred = config.preferred_operators && !matches!(config.kind, SearchKind::Astar);
     let mut turn = 0u64;
     let bytes_per_state = (words * 8 + 64) as u64;
@@ -184,23 +186,6 @@ fn run(
         if nodes[id].closed {
             continue;
         }
-        if stats.expanded.is_multiple_of(256) {
-            if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
-                return Outcome::Timeout;
-            }
-            if config
-                .memory_limit
-                .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
-            {
-                return Outcome::LimitReached(format!(
-                    "memory limit after {} states",
-                    states.len()
-                ));
-            }
-        }
-        if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
-            return Outcome::LimitReached(format!("expansion limit of {} reached", stats.expanded));
-        }
         let state = states[nodes[id].state as usize].clone();
         if is_goal(goal, &state) {
             let mut plan = Vec::new();
@@ -215,14 +200,37 @@ fn run(
                 cost: nodes[id].g,
             };
         }
+        if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+            return Outcome::Timeout;
+        }
+        if stats.expanded.is_multiple_of(256) {
+            if config
+                .memory_limit
+                .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
+            {
+                return Outcome::LimitReached(format!(
+                    "memory limit after {} states",
+                    states.len()
+                ));
+            }
+        }
+        if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
+            return Outcome::LimitReached(format!("expansion limit of {} reached", stats.expanded));
+        }
         nodes[id].closed = true;
         stats.expanded += 1;
         let g = nodes[id].g;
-        if use_preferred {
-            // Helpful actions of this state (from its own evaluation, cached on expansion).
-            let e = h.evaluate(&state);
-            stats.evaluated += 1;
-            preferred_now = e.preferred;
+        if use_preferred && id != 0 {
+            // Helpful actions of this state, kept from its evaluation when it was generated
+            // (re-evaluated only for a reopened state, whose list was used up).
+            preferred_now = match helpful.remove(&(id as u32)) {
+                Some(p) => p,
+                None => {
+                    stats.evaluated += 1;
+                    h.evaluate(&state).preferred
+                }
+            };
+            preferred_now.sort_unstable();
         }
         for (oi, op) in task.operators.iter().enumerate() {
             if !applicable(op, &state) {
@@ -237,7 +245,7 @@ fn run(
             }
             stats.generated += 1;
             let ng = g + op.cost;
-            let preferred = use_preferred && preferred_now.contains(&(oi as u32));
+            let preferred = use_preferred && preferred_now.binary_search(&(oi as u32)).is_ok();
             if let Some(&sid) = index.get(&next) {
                 let nid = sid as usize; // node ids equal state ids
                 if ng < nodes[nid].g {
@@ -257,10 +265,17 @@ fn run(
                 }
                 continue;
             }
+            // Evaluations can be slow (LM-cut on large tasks): check the clock before each.
+            if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+                return Outcome::Timeout;
+            }
             let e = h.evaluate(&next);
             stats.evaluated += 1;
             let Some(hv) = e.value else { continue };
             let nid = states.len() as u32;
+            if use_preferred {
+                helpful.insert(nid, e.preferred);
+            }
             states.push(next.clone());
             index.insert(next, nid);
             nodes.push(Node {
