@@ -203,16 +203,13 @@ fn run(
         if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
             return Outcome::Timeout;
         }
-        if stats.expanded.is_multiple_of(256) {
-            if config
+        let memory_check = stats.expanded.is_multiple_of(256);
+        if memory_check
+            && config
                 .memory_limit
                 .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
-            {
-                return Outcome::LimitReached(format!(
-                    "memory limit after {} states",
-                    states.len()
-                ));
-            }
+        {
+            return Outcome::LimitReached(format!("memory limit after {} states", states.len()));
         }
         if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
             return Outcome::LimitReached(format!("expansion limit of {} reached", stats.expanded));
