@@ -30,6 +30,20 @@ fn check_costs(env: &Environment) {
     }
 }
 
+/// An allowed container for object `o` other than `c` with room left.
+fn elsewhere(env: &Environment, s: &State, o: usize, c: usize) -> Option<usize> {
+    env.objects[o]
+        .allowed_containers
+        .iter()
+        .copied()
+        .find(|&d| {
+            d != c
+                && env.containers[d]
+                    .capacity
+                    .is_none_or(|k| s.load_of(d) < k as usize)
+        })
+}
+
 /// Moves object `o` to container `c`, making room there first if it is full.
 fn put(env: &Environment, s: &mut State, o: usize, c: usize, pinned: &[usize]) {
     if s.objects[o].location == ObjectLocation::In(c) {
@@ -42,17 +56,7 @@ fn put(env: &Environment, s: &mut State, o: usize, c: usize, pinned: &[usize]) {
                     v != o && !pinned.contains(&v) && s.objects[v].location == ObjectLocation::In(c)
                 })
                 .expect("a movable victim");
-            let dest = env.objects[victim]
-                .allowed_containers
-                .iter()
-                .copied()
-                .find(|&d| {
-                    d != c
-                        && env.containers[d]
-                            .capacity
-                            .is_none_or(|k| s.load_of(d) < k as usize)
-                })
-                .expect("somewhere for the victim to go");
+            let dest = elsewhere(env, s, victim, c).expect("somewhere for the victim to go");
             s.objects[victim].location = ObjectLocation::In(dest);
         }
     }
@@ -142,17 +146,7 @@ fn apply(
             let c = env.container_index(container).unwrap();
             for o in 0..s.objects.len() {
                 if s.objects[o].location == ObjectLocation::In(c) {
-                    let dest = env.objects[o]
-                        .allowed_containers
-                        .iter()
-                        .copied()
-                        .find(|&d| {
-                            d != c
-                                && env.containers[d]
-                                    .capacity
-                                    .is_none_or(|k| s.load_of(d) < k as usize)
-                        })
-                        .expect("somewhere else to go");
+                    let dest = elsewhere(env, s, o, c).expect("somewhere else to go");
                     s.objects[o].location = ObjectLocation::In(dest);
                 }
             }
