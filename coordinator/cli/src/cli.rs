@@ -163,6 +163,9 @@ pub enum SearchArg {
 /// Heuristics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum HeuristicArg {
+    /// With A*: hmax for the first 1,000 expansions, then LM-cut (both admissible, so the
+    /// plan is optimal); with gbfs/wastar: FF with preferred operators.
+    Auto,
     /// Landmark cut (admissible).
     Lmcut,
     /// hmax (admissible).
@@ -184,7 +187,7 @@ pub struct PlanArgs {
     #[arg(long, value_enum, default_value = "astar")]
     pub search: SearchArg,
     /// Heuristic.
-    #[arg(long, value_enum, default_value = "lmcut")]
+    #[arg(long, value_enum, default_value = "auto")]
     pub heuristic: HeuristicArg,
     /// Weight of weighted A* (≥ 1).
     #[arg(long, default_value_t = 2.0)]

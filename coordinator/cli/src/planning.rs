@@ -60,18 +60,29 @@ pub fn plan(a: PlanArgs) -> Outcome {
         },
         heuristic: match a.heuristic {
             HeuristicArg::Lmcut => HeuristicKind::Lmcut,
+            // Auto: the optimal portfolio for A* (below), FF for the others.
+            HeuristicArg::Auto if a.search == SearchArg::Astar => HeuristicKind::Lmcut,
+            HeuristicArg::Auto => HeuristicKind::Ff,
             HeuristicArg::Hmax => HeuristicKind::Hmax,
             HeuristicArg::Ff => HeuristicKind::Ff,
             HeuristicArg::Add => HeuristicKind::Hadd,
         },
-        preferred_operators: a.heuristic == HeuristicArg::Ff,
+        preferred_operators: matches!(a.heuristic, HeuristicArg::Ff | HeuristicArg::Auto),
         time_limit: a.timeout.map(Duration::from_secs_f64),
         expansion_limit: a.max_expansions,
         memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),
     };
-    let (outcome, stats) = search(&task, &init, &goal, &config);
+    let portfolio = a.heuristic == HeuristicArg::Auto && a.search == SearchArg::Astar;
+    let (outcome, stats) = if portfolio {
+        foresight_planner::search::optimal_portfolio(&task, &init, &goal, &config)
+    } else {
+        search(&task, &init, &goal, &config)
+    };
     let optimal = a.search == SearchArg::Astar
-        && matches!(a.heuristic, HeuristicArg::Lmcut | HeuristicArg::Hmax);
+        && matches!(
+            a.heuristic,
+            HeuristicArg::Lmcut | HeuristicArg::Hmax | HeuristicArg::Auto
+        );
     let stats_json = serde_json::json!({
         "expanded": stats.expanded, "generated": stats.generated, "evaluated": stats.evaluated,
         "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": stats.micros as f64 / 1000.0,

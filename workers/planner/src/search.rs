@@ -291,3 +291,55 @@ fn run(
         }
     }
 }
+
+/// Expansions A* + hmax gets in [`optimal_portfolio`] before A* + LM-cut takes over.
+pub const PORTFOLIO_HMAX_EXPANSIONS: u64 = 1000;
+
+/// Optimal planning with two admissible configurations in turn: A* + hmax (cheap per state,
+/// enough when the relaxation is nearly exact, e.g. single placements in large homes) for
+/// [`PORTFOLIO_HMAX_EXPANSIONS`] expansions or a quarter of the time limit, then A* + LM-cut
+/// for the rest. Both are optimal, so the plan is; an Unsolvable from either is final.
+pub fn optimal_portfolio(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+) -> (Outcome, SearchStats) {
+    let start = Instant::now();
+    let first = SearchConfig {
+        kind: SearchKind::Astar,
+        heuristic: HeuristicKind::Hmax,
+        preferred_operators: false,
+        time_limit: config.time_limit.map(|t| t / 4),
+        expansion_limit: Some(
+            config
+                .expansion_limit
+                .map_or(PORTFOLIO_HMAX_EXPANSIONS, |l| {
+                    l.min(PORTFOLIO_HMAX_EXPANSIONS)
+                }),
+        ),
+        memory_limit: config.memory_limit,
+    };
+    let (outcome, mut stats) = search(task, init, goal, &first);
+    if matches!(outcome, Outcome::Solved { .. } | Outcome::Unsolvable) {
+        return (outcome, stats);
+    }
+    let second = SearchConfig {
+        kind: SearchKind::Astar,
+        heuristic: HeuristicKind::Lmcut,
+        preferred_operators: false,
+        time_limit: config.time_limit.map(|t| t.saturating_sub(start.elapsed())),
+        expansion_limit: config
+            .expansion_limit
+            .map(|l| l.saturating_sub(stats.expanded)),
+        memory_limit: config.memory_limit,
+    };
+    let (outcome, more) = search(task, init, goal, &second);
+    stats.expanded += more.expanded;
+    stats.generated += more.generated;
+    stats.evaluated += more.evaluated;
+    stats.reopened += more.reopened;
+    stats.initial_h = stats.initial_h.max(more.initial_h);
+    stats.micros = start.elapsed().as_micros() as u64;
+    (outcome, stats)
+}

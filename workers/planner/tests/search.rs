@@ -61,6 +61,25 @@ fn solve(ptext: &str, config: &SearchConfig) -> (Outcome, Option<u64>) {
     (outcome, stats.initial_h)
 }
 
+/// The optimal portfolio (hmax, then LM-cut) on a problem, with an expansion budget so small
+/// that LM-cut usually has to take over.
+fn solve_portfolio(ptext: &str) -> Outcome {
+    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+    let p = parse_problem("p.pddl", ptext).unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let init = task.initial_state(&p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    let tight = SearchConfig {
+        expansion_limit: Some(2),
+        ..SearchConfig::default()
+    };
+    let (first, _) = foresight_planner::search::optimal_portfolio(&task, &init, &goal, &tight);
+    if !matches!(first, Outcome::LimitReached(_)) {
+        return first;
+    }
+    foresight_planner::search::optimal_portfolio(&task, &init, &goal, &SearchConfig::default()).0
+}
+
 fn astar(h: HeuristicKind) -> SearchConfig {
     SearchConfig {
         kind: SearchKind::Astar,
@@ -177,6 +196,7 @@ proptest! {
         let (o_max, h_max) = solve(&p, &astar(HeuristicKind::Hmax));
         let c = cost(&o_lm);
         prop_assert_eq!(c, cost(&o_max));
+        prop_assert_eq!(c, cost(&solve_portfolio(&p)));
         prop_assert!(h_max.unwrap() <= h_lm.unwrap());
         prop_assert!(h_lm.unwrap() <= c, "lmcut {} > optimum {}", h_lm.unwrap(), c);
     }
