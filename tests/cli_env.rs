@@ -75,16 +75,7 @@ fn show_json_reports_counts_of_the_file() {
 fn tasks_json_is_a_distribution() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "2",
-        "--out",
-        &s(&f),
-    ]);
+    generate_restaurant(&f, 2, &[]);
     let doc: serde_json::Value = serde_json::from_str(&ok(["tasks", &s(&f), "--json"])).unwrap();
     let tasks = doc["tasks"].as_array().unwrap();
     assert!((50..=100).contains(&tasks.len()));
@@ -113,17 +104,7 @@ fn tasks_json_is_a_distribution() {
 fn graph_has_every_entity_and_symmetric_edges() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "5",
-        "--large",
-        "--out",
-        &s(&f),
-    ]);
+    generate_restaurant(&f, 5, &["--large"]);
     let env = json_file(&f);
     let out = ok(["graph", &s(&f), "--state-seed", "11", "--json"]);
     assert_eq!(out, ok(["graph", &s(&f), "--state-seed", "11", "--json"]));
@@ -196,16 +177,7 @@ fn layouts_file_rooms_come_from_the_file() {
 fn render_png_svg_and_path() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "1",
-        "--out",
-        &s(&f),
-    ]);
+    generate_restaurant(&f, 1, &[]);
     let png = dir.path().join("map.png");
     ok([
         "env",

@@ -11,16 +11,7 @@ fn stderr(o: &std::process::Output) -> String {
 fn truncated_environment_is_named_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "1",
-        "--out",
-        &s(&f),
-    ]);
+    generate_restaurant(&f, 1, &[]);
     let bytes = std::fs::read(&f).unwrap();
     let cut = dir.path().join("cut.json");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
@@ -50,16 +41,7 @@ fn truncated_environment_is_named_and_nothing_is_written() {
 fn inconsistent_environment_is_rejected() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "1",
-        "--out",
-        &s(&f),
-    ]);
+    generate_restaurant(&f, 1, &[]);
     let mut v = json_file(&f);
     v["move_costs"]["costs"][1] = serde_json::json!(12345);
     let bad = dir.path().join("asym.json");
@@ -192,16 +174,7 @@ fn bad_flags_are_usage_errors() {
     }
     assert!(!out.exists());
     let f = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "1",
-        "--out",
-        &s(&f),
-    ]);
+    generate_restaurant(&f, 1, &[]);
     let o = foresight([
         "env",
         "render",

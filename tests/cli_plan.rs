@@ -14,16 +14,7 @@ fn code(args: &[String]) -> (Option<i32>, String) {
 fn export_plan_validate_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let env = dir.path().join("r.json");
-    ok([
-        "env",
-        "generate",
-        "--domain",
-        "restaurant",
-        "--seed",
-        "3",
-        "--out",
-        &s(&env),
-    ]);
+    generate_restaurant(&env, 3, &[]);
     let tasks: serde_json::Value =
         serde_json::from_str(&ok(["tasks", &s(&env), "--json"])).unwrap();
     let pick = |kind: &str| {

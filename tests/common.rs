@@ -53,3 +53,21 @@ pub fn s(p: &Path) -> String {
 pub fn json_file(p: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()
 }
+
+/// Generates a restaurant with `seed` (and extra flags such as `--large`) into `out`.
+pub fn generate_restaurant(out: &Path, seed: u64, extra: &[&str]) {
+    let seed = seed.to_string();
+    let out_s = s(out);
+    let mut args = vec![
+        "env",
+        "generate",
+        "--domain",
+        "restaurant",
+        "--seed",
+        &seed,
+        "--out",
+        &out_s,
+    ];
+    args.extend_from_slice(extra);
+    ok(&args);
+}

@@ -229,13 +229,7 @@ impl Exploration {
                 self.unsatisfied[o] -= 1;
                 if self.unsatisfied[o] == 0 {
                     let v = self.op_pre_cost[o].saturating_add(costs[o]);
-                    for &a in &task.ops[o].add {
-                        if v < self.fact_cost[a as usize] {
-                            self.fact_cost[a as usize] = v;
-                            self.supporter[a as usize] = o as u32;
-                            self.heap.push(Reverse((v, a)));
-                        }
-                    }
+                    self.relax_effects(task, o, v);
                 }
             }
         }
@@ -255,13 +249,7 @@ impl Exploration {
         self.heap.clear();
         for &o in changed {
             let v = self.op_pre_cost[o].saturating_add(costs[o]);
-            for &a in &task.ops[o].add {
-                if v < self.fact_cost[a as usize] {
-                    self.fact_cost[a as usize] = v;
-                    self.supporter[a as usize] = o as u32;
-                    self.heap.push(Reverse((v, a)));
-                }
-            }
+            self.relax_effects(task, o, v);
         }
         while let Some(Reverse((c, f))) = self.heap.pop() {
             if c > self.fact_cost[f as usize] {
@@ -283,17 +271,22 @@ impl Exploration {
                 if new_max < self.op_pre_cost[o] {
                     self.op_pre_cost[o] = new_max;
                     let v = new_max.saturating_add(costs[o]);
-                    for &a in &task.ops[o].add {
-                        if v < self.fact_cost[a as usize] {
-                            self.fact_cost[a as usize] = v;
-                            self.supporter[a as usize] = o as u32;
-                            self.heap.push(Reverse((v, a)));
-                        }
-                    }
+                    self.relax_effects(task, o, v);
                 }
             }
         }
         self.fact_cost[task.goal_fact as usize]
+    }
+
+    /// Offers cost `v` through operator `o` to each of its effects, queueing those it lowers.
+    fn relax_effects(&mut self, task: &RelaxedTask, o: usize, v: u64) {
+        for &a in &task.ops[o].add {
+            if v < self.fact_cost[a as usize] {
+                self.fact_cost[a as usize] = v;
+                self.supporter[a as usize] = o as u32;
+                self.heap.push(Reverse((v, a)));
+            }
+        }
     }
 
     /// Whether operator `o` became applicable in the last run.
