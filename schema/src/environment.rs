@@ -4,7 +4,7 @@ use crate::task::TaskDistribution;
 use serde::{Deserialize, Serialize};
 
 /// Which family of worlds an environment belongs to; it selects the PDDL domain and features.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Domain {
     /// A ProcTHOR-like house of 1 to 14 rooms.
@@ -24,7 +24,7 @@ impl Domain {
 }
 
 /// Where an environment came from, so that it can be regenerated or traced to its source.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum EnvironmentSource {
     /// Built by one of our procedural generators.
@@ -59,7 +59,7 @@ pub enum EnvironmentSource {
 }
 
 /// A room: its type and its floor outline.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Room {
     /// Stable identifier, e.g. `room|4` or `kitchen`.
     pub id: String,
@@ -71,7 +71,7 @@ pub struct Room {
 }
 
 /// A walkable opening between two rooms.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Door {
     /// Stable identifier.
     pub id: String,
@@ -82,7 +82,9 @@ pub struct Door {
 }
 
 /// Static capabilities of a container that actions depend on.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub struct ContainerAttributes {
     /// Items can be filled with water here (restaurant fountain, home sink).
     #[serde(default)]
@@ -105,7 +107,7 @@ pub struct ContainerAttributes {
 }
 
 /// A static receptacle that movable objects rest on or in, and that the robot moves between.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Container {
     /// Stable identifier, e.g. `Dresser|4|0` or `servingtable|1`.
     pub id: String,
@@ -125,7 +127,9 @@ pub struct Container {
 }
 
 /// Static properties of a movable object.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub struct ObjectAttributes {
     /// The robot can pick it up.
     #[serde(default)]
@@ -157,7 +161,7 @@ pub struct ObjectAttributes {
 }
 
 /// A movable object: something the robot can carry between containers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MovableObject {
     /// Stable identifier, e.g. `cup|1` or `Apple|6|3`.
     pub id: String,
@@ -173,7 +177,7 @@ pub struct MovableObject {
 }
 
 /// Parameters of the occupancy grid the move costs were computed on.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct GridSpec {
     /// Cell edge length, metres (0.1).
     pub cell_size: f64,
@@ -206,7 +210,19 @@ impl GridSpec {
 }
 
 /// A place the robot can be: its start pose or a container's access pose.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Location {
     /// The robot's start pose, where nothing can be picked or placed.
@@ -227,7 +243,7 @@ impl Location {
 
 /// All-pairs move costs between locations, in grid cells (rounded shortest 8-connected path
 /// length), symmetric with a zero diagonal. Index 0 is the start pose, `i + 1` container `i`.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MoveCosts {
     /// Number of locations (containers + 1).
     pub size: usize,
@@ -243,7 +259,7 @@ impl MoveCosts {
 }
 
 /// A complete static world and the task distribution it is evaluated under.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Environment {
     /// File format version; see [`crate::SCHEMA_VERSION`].

@@ -2,7 +2,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A point on the floor plane in metres (ProcTHOR's x/z plane; `y` here is ProcTHOR's `z`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Point2 {
     /// East-west coordinate, metres.
     pub x: f64,

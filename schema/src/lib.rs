@@ -11,6 +11,7 @@
 pub mod environment;
 pub mod geometry;
 pub mod io;
+pub mod record;
 pub mod scene_graph;
 pub mod state;
 pub mod task;
@@ -21,6 +22,10 @@ pub use environment::{
 };
 pub use geometry::Point2;
 pub use io::{read_json_file, write_json_file_atomic, SchemaError};
+pub use record::{
+    anticipatory_label, LabelMessage, PlanMessage, Record, RecordId, SceneGraphMessage, TaskCost,
+    TaskLabel,
+};
 pub use scene_graph::{Edge, Node, NodeKind, SceneGraph};
 pub use state::{Contents, ObjectLocation, ObjectState, RobotLocation, State};
 pub use task::{Atom, Goal, Task, TaskDistribution, TaskType, WeightedTask};

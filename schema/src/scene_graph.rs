@@ -3,7 +3,19 @@ use crate::environment::Domain;
 use serde::{Deserialize, Serialize};
 
 /// What a scene-graph node stands for; its one-hot encoding is a node feature.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum NodeKind {
     /// The whole home or restaurant.
@@ -35,7 +47,7 @@ impl NodeKind {
 }
 
 /// One node with its raw features.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Node {
     /// What it stands for.
     pub kind: NodeKind,
@@ -51,7 +63,7 @@ pub struct Node {
 }
 
 /// A directed edge; every relation is stored in both directions.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Edge {
     /// Index of the source node.
     pub source: u32,
@@ -62,7 +74,7 @@ pub struct Edge {
 }
 
 /// Nodes and edges of one state, plus the meaning of the attribute bits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SceneGraph {
     /// File format version; see [`crate::SCHEMA_VERSION`].
     pub schema_version: u32,

@@ -3,7 +3,19 @@ use crate::environment::{Environment, Location};
 use serde::{Deserialize, Serialize};
 
 /// What a fillable item holds, or what has been prepared on a food item.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Contents {
     /// Water (from a fountain or a jar).
@@ -29,7 +41,7 @@ impl Contents {
 }
 
 /// Where a movable object is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ObjectLocation {
     /// On or in a container (index into [`Environment::containers`]).
@@ -39,7 +51,7 @@ pub enum ObjectLocation {
 }
 
 /// The changing part of one movable object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ObjectState {
     /// Where it is.
     pub location: ObjectLocation,
@@ -53,7 +65,7 @@ pub struct ObjectState {
 pub type RobotLocation = Location;
 
 /// One state of an environment: the dynamic facts a task is planned from.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct State {
     /// File format version; see [`crate::SCHEMA_VERSION`].

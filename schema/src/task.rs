@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// One fact a goal can ask for. Arguments are entity ids, or `?name` variables bound by an
 /// enclosing [`Goal::Exists`] / [`Goal::Forall`].
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "pred", rename_all = "kebab-case")]
 pub enum Atom {
     /// Object `object` is on or in container `container`.
@@ -42,7 +42,7 @@ pub enum Atom {
 }
 
 /// A goal formula: a first-order condition over a state.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Goal {
     /// A single fact.
@@ -106,7 +106,19 @@ impl Goal {
 }
 
 /// The kind of a task, which sets its weight in the label and groups it in reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum TaskType {
     /// Restaurant: a given cup or mug filled with water at a serving table.
@@ -141,7 +153,7 @@ impl TaskType {
 }
 
 /// A task: a goal to reach from whatever state the robot is in.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Task {
     /// Stable identifier within the environment, e.g. `serve-water/cup|1/servingtable|2`.
     pub id: String,
@@ -154,7 +166,7 @@ pub struct Task {
 }
 
 /// A task with its unnormalised weight in the distribution.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct WeightedTask {
     /// Relative weight (> 0); probability = weight / total weight.
     pub weight: f64,
@@ -164,7 +176,7 @@ pub struct WeightedTask {
 }
 
 /// The distribution P(τ) over tasks an environment is evaluated under.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TaskDistribution {
     /// The seed the selection of tasks flowed from.
     pub seed: u64,
