@@ -1,0 +1,345 @@
+//! Labelling a job's states: every task of the distribution planned from every state.
+use crate::job::{EnvSpec, Job, JobFailure, JobResult, PlannerSettings, StatePolicy, StateSpec};
+use foresight_planner::ground::GoalSpec;
+use foresight_planner::heuristics::HeuristicKind;
+use foresight_planner::search::{optimal_portfolio, search, Outcome, SearchConfig, SearchKind};
+use foresight_planner::world::EnvPlanner;
+use foresight_schema::{anticipatory_label, Environment, Record, RecordId, State, TaskLabel};
+use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+use foresight_world::{home, load_environment, procthor, scene_graph, states};
+use std::time::{Duration, Instant};
+
+/// The search configuration for planner settings, and whether to run the optimal portfolio.
+pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
+    let kind = match p.search.as_str() {
+        "wastar" => SearchKind::WeightedAstar(p.weight),
+        "gbfs" => SearchKind::Greedy,
+        _ => SearchKind::Astar,
+    };
+    let heuristic = match p.heuristic.as_str() {
+        "hmax" => HeuristicKind::Hmax,
+        "ff" => HeuristicKind::Ff,
+        "add" => HeuristicKind::Hadd,
+        "auto" if kind != SearchKind::Astar => HeuristicKind::Ff,
+        _ => HeuristicKind::Lmcut,
+    };
+    let config = SearchConfig {
+        kind,
+        heuristic,
+        preferred_operators: matches!(p.heuristic.as_str(), "ff" | "auto")
+            && kind != SearchKind::Astar,
+        time_limit: Some(Duration::from_secs_f64(p.timeout_s)),
+        expansion_limit: p.max_expansions,
+        memory_limit: None,
+    };
+    (config, p.heuristic == "auto" && kind == SearchKind::Astar)
+}
+
+/// Builds or reads the environment a spec names; the message names the file when one is read.
+pub fn load(spec: &EnvSpec) -> Result<Environment, String> {
+    let result = match spec {
+        EnvSpec::Restaurant {
+            seed,
+            serving_tables,
+            copies,
+            extra_categories,
+            layouts,
+        } => {
+            let settings = RestaurantSettings {
+                serving_tables: *serving_tables,
+                copies: *copies,
+                extra_categories: *extra_categories,
+            };
+            match layouts {
+                Some(path) => restaurant::load_layouts(path).and_then(|l| {
+                    let shown = path.to_string_lossy();
+                    restaurant::generate(
+                        *seed,
+                        settings,
+                        LayoutSource::File {
+                            path: &shown,
+                            layouts: &l,
+                        },
+                    )
+                }),
+                None => restaurant::generate(*seed, settings, LayoutSource::Procedural),
+            }
+        }
+        EnvSpec::Home { seed, rooms } => {
+            home::generate(*seed, home::HomeSettings { rooms: *rooms })
+        }
+        EnvSpec::File { path } => load_environment(path),
+        EnvSpec::Procthor {
+            path,
+            index,
+            task_seed,
+        } => procthor::import(path, *index, *task_seed).map(|(env, _)| env),
+    };
+    result.map_err(|e| e.to_string())
+}
+
+/// One environment ready to plan in: grounded once, goals compiled once.
+struct Prepared {
+    spec: EnvSpec,
+    env: Environment,
+    planner: EnvPlanner,
+    goals: Vec<GoalSpec>,
+    probabilities: Vec<f64>,
+}
+
+impl Prepared {
+    fn new(spec: &EnvSpec) -> Result<Self, String> {
+        let env = load(spec)?;
+        if env.tasks.tasks.is_empty() {
+            return Err(format!("environment {} has no tasks", env.id));
+        }
+        let mut planner = EnvPlanner::new(&env).map_err(|e| e.to_string())?;
+        let goals = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| planner.goal(&env, &t.task.goal))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
+        let probabilities = (0..env.tasks.tasks.len())
+            .map(|i| env.tasks.probability(i))
+            .collect();
+        Ok(Self {
+            spec: spec.clone(),
+            env,
+            planner,
+            goals,
+            probabilities,
+        })
+    }
+}
+
+/// Labels jobs, keeping the last environment grounded for the next job in it.
+#[derive(Default)]
+pub struct Labeler {
+    prepared: Option<Prepared>,
+}
+
+impl Labeler {
+    /// A labeler with nothing loaded.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Runs a job: every state of it labelled, or a failure saying why not.
+    pub fn run(&mut self, job: &Job) -> JobResult {
+        let start = Instant::now();
+        let mut result = JobResult {
+            index: job.index,
+            environment: None,
+            records: Vec::new(),
+            failures: Vec::new(),
+            micros: 0,
+        };
+        if self.prepared.as_ref().is_none_or(|p| p.spec != job.env) {
+            self.prepared = None;
+            match Prepared::new(&job.env) {
+                Ok(p) => self.prepared = Some(p),
+                Err(reason) => {
+                    result.failures.push(JobFailure {
+                        state_id: None,
+                        task_id: None,
+                        reason,
+                    });
+                    result.micros = start.elapsed().as_micros() as u64;
+                    return result;
+                }
+            }
+        }
+        let prepared = self.prepared.as_mut().expect("prepared above");
+        result.environment = Some(prepared.env.clone());
+        for spec in &job.states {
+            match label_state(prepared, job, spec) {
+                Ok(record) => result.records.push(record),
+                Err(failure) => result.failures.push(failure),
+            }
+        }
+        result.micros = start.elapsed().as_micros() as u64;
+        result
+    }
+}
+
+/// The state a spec names under a policy.
+pub fn sample_state(
+    env: &Environment,
+    policy: StatePolicy,
+    spec: &StateSpec,
+) -> Result<State, String> {
+    if policy == StatePolicy::HomeThenRandom && spec.state_id == 0 {
+        if let Some(s) = states::initial_state(env) {
+            return Ok(s);
+        }
+    }
+    states::random_state(env, spec.seed).map_err(|e| e.to_string())
+}
+
+fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, JobFailure> {
+    let failure = |task_id: Option<String>, reason: String| JobFailure {
+        state_id: Some(spec.state_id),
+        task_id,
+        reason,
+    };
+    let state = sample_state(&p.env, job.policy, spec).map_err(|r| failure(None, r))?;
+    let mut init = p.planner.state(&p.env, &state);
+    p.planner.task.fit(&mut init);
+    let (config, portfolio) = search_config(&job.planner);
+    let mut tasks = Vec::with_capacity(p.goals.len());
+    for (i, goal) in p.goals.iter().enumerate() {
+        let task_id = &p.env.tasks.tasks[i].task.id;
+        let (outcome, stats) = if portfolio {
+            optimal_portfolio(&p.planner.task, &init, goal, &config)
+        } else {
+            search(&p.planner.task, &init, goal, &config)
+        };
+        match outcome {
+            Outcome::Solved { plan, cost } => tasks.push(TaskLabel {
+                task_id: task_id.clone(),
+                probability: p.probabilities[i],
+                cost,
+                plan: plan
+                    .iter()
+                    .map(|&o| {
+                        p.planner
+                            .task
+                            .operator_text(&p.planner.task.operators[o as usize])
+                    })
+                    .collect(),
+                expanded: stats.expanded,
+                generated: stats.generated,
+            }),
+            Outcome::Unsolvable => {
+                return Err(failure(Some(task_id.clone()), "unsolvable".into()));
+            }
+            Outcome::Timeout => {
+                return Err(failure(
+                    Some(task_id.clone()),
+                    format!("planner timeout ({} s)", job.planner.timeout_s),
+                ));
+            }
+            Outcome::LimitReached(what) => {
+                return Err(failure(
+                    Some(task_id.clone()),
+                    format!("planner limit: {what}"),
+                ));
+            }
+        }
+    }
+    Ok(Record {
+        id: RecordId {
+            sweep_id: job.sweep_id.clone(),
+            env_id: p.env.id.clone(),
+            env_index: job.env_index,
+            state_id: spec.state_id,
+            state_seed: spec.seed,
+        },
+        label: anticipatory_label(&tasks),
+        tasks,
+        scene_graph: scene_graph::scene_graph(&p.env, &state),
+        state,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn job(env: EnvSpec, states: u32) -> Job {
+        Job {
+            index: 0,
+            sweep_id: "test".into(),
+            env_index: 0,
+            env,
+            states: (0..states)
+                .map(|i| StateSpec {
+                    state_id: i,
+                    seed: 100 + i as u64,
+                })
+                .collect(),
+            policy: StatePolicy::Random,
+            planner: PlannerSettings::default(),
+        }
+    }
+
+    fn restaurant(seed: u64) -> EnvSpec {
+        EnvSpec::Restaurant {
+            seed,
+            serving_tables: 3,
+            copies: 1,
+            extra_categories: 0,
+            layouts: None,
+        }
+    }
+
+    #[test]
+    fn every_task_is_labelled_and_the_label_is_their_weighted_mean() {
+        let r = Labeler::new().run(&job(restaurant(1), 2));
+        assert!(r.failures.is_empty(), "{:?}", r.failures);
+        let env = r.environment.unwrap();
+        assert_eq!(r.records.len(), 2);
+        for rec in &r.records {
+            assert_eq!(rec.tasks.len(), env.tasks.tasks.len());
+            let p: f64 = rec.tasks.iter().map(|t| t.probability).sum();
+            assert!((p - 1.0).abs() < 1e-9);
+            let mean: f64 = rec
+                .tasks
+                .iter()
+                .map(|t| t.probability * t.cost as f64)
+                .sum();
+            assert_eq!(rec.label, mean);
+            assert!(rec.label > 0.0);
+            assert!(rec.tasks.iter().all(|t| t.cost == 0 || !t.plan.is_empty()));
+        }
+    }
+
+    #[test]
+    fn the_same_job_gives_the_same_records_on_a_fresh_or_warm_labeler() {
+        let mut warm = Labeler::new();
+        let a = warm.run(&job(restaurant(2), 1));
+        let b = warm.run(&job(restaurant(2), 1));
+        let c = Labeler::new().run(&job(restaurant(2), 1));
+        assert_eq!(a.records, b.records);
+        assert_eq!(a.records, c.records);
+    }
+
+    #[test]
+    fn a_bad_environment_file_fails_the_job_with_its_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("broken.json");
+        std::fs::write(&path, "{ not json").unwrap();
+        let r = Labeler::new().run(&job(EnvSpec::File { path }, 1));
+        assert!(r.records.is_empty());
+        assert_eq!(r.failures.len(), 1);
+        assert!(
+            r.failures[0].reason.contains("broken.json"),
+            "{}",
+            r.failures[0].reason
+        );
+    }
+
+    #[test]
+    fn a_planner_limit_fails_the_state_not_the_job() {
+        let mut j = job(restaurant(3), 2);
+        j.planner.max_expansions = Some(0);
+        let r = Labeler::new().run(&j);
+        assert!(r.records.is_empty() || r.failures.len() < 2);
+        assert!(!r.failures.is_empty());
+        assert!(r
+            .failures
+            .iter()
+            .all(|f| f.state_id.is_some() && f.task_id.is_some()));
+    }
+
+    #[test]
+    fn home_then_random_starts_from_the_tidy_state() {
+        let mut j = job(restaurant(4), 1);
+        j.policy = StatePolicy::HomeThenRandom;
+        let r = Labeler::new().run(&j);
+        let env = r.environment.unwrap();
+        assert_eq!(r.records[0].state, states::initial_state(&env).unwrap());
+    }
+}
