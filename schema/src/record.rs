@@ -32,6 +32,16 @@ pub struct RecordId {
     pub state_seed: u64,
 }
 
+impl std::fmt::Display for RecordId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}/{} (env {}) state {} (seed {})",
+            self.sweep_id, self.env_id, self.env_index, self.state_id, self.state_seed
+        )
+    }
+}
+
 /// One task planned from the record's state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TaskLabel {
@@ -135,11 +145,11 @@ pub struct LabelMessage {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum JoinError {
     /// The messages are about different records.
-    #[error("messages of different records: {0:?} and {1:?}")]
-    Mismatch(RecordId, RecordId),
+    #[error("messages of different records: {0} and {1}")]
+    Mismatch(String, String),
     /// A task's plan is missing or appears twice.
-    #[error("record {0:?}: task {1} has {2} plan messages (expected 1)")]
-    Plans(RecordId, String, usize),
+    #[error("record {0}: task {1} has {2} plan messages (expected 1)")]
+    Plans(String, String, usize),
 }
 
 impl Record {
@@ -185,17 +195,24 @@ impl Record {
         label: LabelMessage,
     ) -> Result<Record, JoinError> {
         if graph.id != label.id {
-            return Err(JoinError::Mismatch(graph.id, label.id));
+            return Err(JoinError::Mismatch(
+                graph.id.to_string(),
+                label.id.to_string(),
+            ));
         }
         if let Some(p) = plans.iter().find(|p| p.id != label.id) {
-            return Err(JoinError::Mismatch(p.id.clone(), label.id));
+            return Err(JoinError::Mismatch(p.id.to_string(), label.id.to_string()));
         }
         let mut tasks = Vec::with_capacity(label.tasks.len());
         for t in label.tasks {
             let mut found: Vec<&PlanMessage> =
                 plans.iter().filter(|p| p.task_id == t.task_id).collect();
             if found.len() != 1 {
-                return Err(JoinError::Plans(label.id, t.task_id, found.len()));
+                return Err(JoinError::Plans(
+                    label.id.to_string(),
+                    t.task_id,
+                    found.len(),
+                ));
             }
             let plan = found.pop().expect("one plan");
             tasks.push(TaskLabel {
@@ -212,7 +229,7 @@ impl Record {
                 .iter()
                 .find(|p| !tasks.iter().any(|t| t.task_id == p.task_id))
                 .map_or_else(String::new, |p| p.task_id.clone());
-            return Err(JoinError::Plans(label.id, extra, 1));
+            return Err(JoinError::Plans(label.id.to_string(), extra, 1));
         }
         Ok(Record {
             id: label.id,

@@ -22,6 +22,8 @@ pub type Ipc = ipc::Service;
 pub type JobService = PortFactory<Ipc, [u8], (), [u8], ()>;
 /// The coordinator's end of a job service.
 pub type JobClient = Client<Ipc, [u8], (), [u8], ()>;
+/// A job sent and not yet answered.
+pub type PendingJob = iceoryx2::pending_response::PendingResponse<Ipc, [u8], (), [u8], ()>;
 /// The worker's end of a job service.
 pub type JobServer = Server<Ipc, [u8], (), [u8], ()>;
 
@@ -47,7 +49,7 @@ fn ice(e: impl std::fmt::Debug) -> IpcError {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum Reply {
     /// The job ran (it may still hold failures).
-    Done(JobResult),
+    Done(Box<JobResult>),
     /// The request was not a job this worker understands.
     Rejected(String),
 }
@@ -92,19 +94,14 @@ pub fn client(service: &JobService) -> Result<JobClient, IpcError> {
 }
 
 /// Sends `job` on `client`; poll the returned pending response for the [`Reply`].
-pub fn send_job(
-    client: &JobClient,
-    job: &Job,
-) -> Result<iceoryx2::pending_response::PendingResponse<Ipc, [u8], (), [u8], ()>, IpcError> {
+pub fn send_job(client: &JobClient, job: &Job) -> Result<PendingJob, IpcError> {
     let bytes = serde_json::to_vec(job).map_err(|e| IpcError::Decode(e.to_string()))?;
     let request = client.loan_slice_uninit(bytes.len()).map_err(ice)?;
     request.write_from_slice(&bytes).send().map_err(ice)
 }
 
 /// Polls a pending response once: `Some(reply)` when it has arrived.
-pub fn poll_reply(
-    pending: &iceoryx2::pending_response::PendingResponse<Ipc, [u8], (), [u8], ()>,
-) -> Result<Option<Reply>, IpcError> {
+pub fn poll_reply(pending: &PendingJob) -> Result<Option<Reply>, IpcError> {
     match pending.receive().map_err(ice)? {
         Some(response) => serde_json::from_slice(response.payload())
             .map(Some)
@@ -132,7 +129,7 @@ pub fn serve(service_name: &str) -> Result<(), IpcError> {
                 let reply = match serde_json::from_slice::<Job>(request.payload()) {
                     Ok(job) => {
                         tracing::debug!(job = job.index, "job received");
-                        Reply::Done(labeler.run(&job))
+                        Reply::Done(Box::new(labeler.run(&job)))
                     }
                     Err(e) => Reply::Rejected(e.to_string()),
                 };
