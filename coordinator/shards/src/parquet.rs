@@ -184,8 +184,8 @@ fn column<'a, T: 'static>(
         .ok_or_else(|| ShardError::corrupt(path, format!("column {name} has the wrong type")))
 }
 
-fn list_values<'a, T: 'static>(
-    batch: &'a RecordBatch,
+fn list_values<T: 'static>(
+    batch: &RecordBatch,
     path: &Path,
     name: &str,
     row: usize,
