@@ -35,7 +35,7 @@ fn record(seed: u64, tasks: usize, nodes: usize, plan_len: usize) -> Record {
             env_id: format!("env-{seed}"),
             objects: vec![ObjectState {
                 location: ObjectLocation::In(seed as usize % 3),
-                dirty: seed % 2 == 0,
+                dirty: seed.is_multiple_of(2),
                 filled_with: None,
             }],
             robot: Location::Container(1),
@@ -43,7 +43,7 @@ fn record(seed: u64, tasks: usize, nodes: usize, plan_len: usize) -> Record {
         },
         scene_graph: SceneGraph {
             schema_version: SCHEMA_VERSION,
-            domain: if seed % 2 == 0 {
+            domain: if seed.is_multiple_of(2) {
                 Domain::Home
             } else {
                 Domain::Restaurant
