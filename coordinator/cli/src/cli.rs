@@ -50,6 +50,27 @@ pub enum Command {
         #[arg(long)]
         out_dir: PathBuf,
     },
+    /// Label states: run a dataset sweep (coordinator + planner workers), writing Parquet
+    /// shards, MCAP logs and a manifest.
+    Sweep(SweepArgs),
+    /// Summarise MCAP logs; re-validate their plans; regenerate their Parquet shards.
+    Replay {
+        /// MCAP files, or directories holding them (a run directory: its logs/).
+        #[arg(required = true)]
+        logs: Vec<PathBuf>,
+        /// Re-simulate every logged plan on its logged state and check goals, costs, labels.
+        #[arg(long)]
+        validate: bool,
+        /// Write one Parquet shard per log into this directory.
+        #[arg(long)]
+        to_parquet: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Work with sweep manifests.
+    #[command(subcommand)]
+    Manifest(ManifestCommand),
     /// Print the scene graph of a state (random from --state-seed, else the initial state).
     Graph {
         /// Environment file.
@@ -60,6 +81,44 @@ pub enum Command {
         /// Print the graph as JSON (otherwise a summary).
         #[arg(long)]
         json: bool,
+    },
+}
+
+/// Flags of `sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Sweep configuration (TOML, keys in docs/sweep.md); without it, the embedded default
+    /// (a small restaurant sweep into ./runs/default).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Run directory (default: runs/SWEEP_ID).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker processes (default: the config's `workers`); does not change the records.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub workers: Option<u32>,
+    /// Run only slice I of N (environments with index ≡ I mod N), e.g. `--partition 0/4`.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Continue the interrupted run in --out from its manifest.
+    #[arg(long)]
+    pub resume: bool,
+    /// Print the final manifest's summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Manifest commands.
+#[derive(Debug, Subcommand)]
+pub enum ManifestCommand {
+    /// Combine the manifests of a sweep's partitions into one.
+    Merge {
+        /// The partitions' run directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Directory for the merged manifest.json.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 

@@ -27,6 +27,11 @@ pub enum ExitCode {
     Generation = 31,
     /// An output could not be written.
     Output = 32,
+    /// A sweep ran to the end but some jobs or states failed (listed in its manifest), or a
+    /// replay found plans that do not validate.
+    PartialFailure = 40,
+    /// The planner worker processes could not be started or kept running.
+    Worker = 41,
 }
 
 impl From<ExitCode> for i32 {
@@ -102,6 +107,16 @@ pub fn run(cli: Cli) -> Outcome {
         }) => render(&file, &out, state_seed, &path),
         Command::Tasks { file, json } => tasks(&file, json),
         Command::Plan(args) => crate::planning::plan(args),
+        Command::Sweep(args) => crate::sweeping::sweep(args),
+        Command::Replay {
+            logs,
+            validate,
+            to_parquet,
+            json,
+        } => crate::sweeping::replay(&logs, validate, to_parquet.as_deref(), json),
+        Command::Manifest(crate::cli::ManifestCommand::Merge { dirs, out }) => {
+            crate::sweeping::merge(&dirs, &out)
+        }
         Command::Validate {
             domain,
             problem,

@@ -3,6 +3,7 @@
 mod cli;
 mod commands;
 mod planning;
+mod sweeping;
 
 use clap::Parser;
 

@@ -171,6 +171,8 @@ pub struct Job {
     pub sweep_id: String,
     /// Position of the environment in the sweep.
     pub env_index: u32,
+    /// The sweep's domain; an environment file of the other domain fails the job.
+    pub domain: Domain,
     /// The environment.
     pub env: EnvSpec,
     /// The states to label.

@@ -4,7 +4,9 @@ use foresight_planner::ground::GoalSpec;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{optimal_portfolio, search, Outcome, SearchConfig, SearchKind};
 use foresight_planner::world::EnvPlanner;
-use foresight_schema::{anticipatory_label, Environment, Record, RecordId, State, TaskLabel};
+use foresight_schema::{
+    anticipatory_label, Domain, Environment, Record, RecordId, State, TaskLabel,
+};
 use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
 use foresight_world::{home, load_environment, procthor, scene_graph, states};
 use std::time::{Duration, Instant};
@@ -88,8 +90,16 @@ struct Prepared {
 }
 
 impl Prepared {
-    fn new(spec: &EnvSpec) -> Result<Self, String> {
+    fn new(spec: &EnvSpec, domain: Domain) -> Result<Self, String> {
         let env = load(spec)?;
+        if env.domain != domain {
+            return Err(format!(
+                "environment {} is a {} but the sweep's domain is {}",
+                env.id,
+                env.domain.as_str(),
+                domain.as_str()
+            ));
+        }
         if env.tasks.tasks.is_empty() {
             return Err(format!("environment {} has no tasks", env.id));
         }
@@ -138,7 +148,7 @@ impl Labeler {
         };
         if self.prepared.as_ref().is_none_or(|p| p.spec != job.env) {
             self.prepared = None;
-            match Prepared::new(&job.env) {
+            match Prepared::new(&job.env, job.domain) {
                 Ok(p) => self.prepared = Some(p),
                 Err(reason) => {
                     result.failures.push(JobFailure {
@@ -253,6 +263,7 @@ mod tests {
             index: 0,
             sweep_id: "test".into(),
             env_index: 0,
+            domain: Domain::Restaurant,
             env,
             states: (0..states)
                 .map(|i| StateSpec {

@@ -1,0 +1,217 @@
+//! Planner worker processes: spawning `foresight-worker`, one iceoryx2 job service each,
+//! noticing deaths (the child's exit status, so SIGKILL is seen at once) and restarting.
+use foresight_labeler::ipc::{self, Ipc, JobClient, JobService, PendingJob, Reply};
+use foresight_labeler::Job;
+use iceoryx2::node::Node;
+use iceoryx2::prelude::PortFactory as _;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// How long a new worker may take to attach to its service.
+pub const START_TIMEOUT: Duration = Duration::from_secs(60);
+/// Consecutive failed starts of one slot before the sweep gives up.
+pub const MAX_FAILED_STARTS: u32 = 5;
+
+/// A pool problem that stops the sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum PoolError {
+    /// The worker executable could not be started.
+    #[error("cannot start worker {exe}: {source}")]
+    Spawn {
+        /// The executable.
+        exe: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Workers keep dying before they attach.
+    #[error(
+        "worker slot {slot} failed to start {MAX_FAILED_STARTS} times in a row (last: {last})"
+    )]
+    NoStart {
+        /// The slot.
+        slot: usize,
+        /// The last failure.
+        last: String,
+    },
+    /// The IPC layer failed.
+    #[error(transparent)]
+    Ipc(#[from] ipc::IpcError),
+}
+
+enum SlotState {
+    Starting(Instant),
+    Idle,
+    Busy {
+        position: usize,
+        pending: PendingJob,
+    },
+}
+
+struct Slot {
+    generation: u32,
+    child: Child,
+    service: JobService,
+    client: JobClient,
+    state: SlotState,
+    failed_starts: u32,
+}
+
+/// What happened to a slot during one poll.
+pub enum Event {
+    /// A job's reply arrived.
+    Reply {
+        /// The job's position.
+        position: usize,
+        /// The reply.
+        reply: Reply,
+    },
+    /// The worker died; its job (if any) must be redone.
+    Died {
+        /// The job it held.
+        position: Option<usize>,
+        /// How it ended.
+        status: String,
+    },
+}
+
+/// The worker processes of one coordinator run.
+pub struct Pool {
+    node: Node<Ipc>,
+    run_id: String,
+    exe: PathBuf,
+    slots: Vec<Slot>,
+    /// Workers restarted after dying.
+    pub restarts: u32,
+}
+
+impl Pool {
+    /// Starts `n` workers of `exe`.
+    pub fn start(exe: &Path, n: usize) -> Result<Self, PoolError> {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let mut pool = Pool {
+            node: ipc::node()?,
+            run_id: format!("{}-{nanos}", std::process::id()),
+            exe: exe.to_owned(),
+            slots: Vec::new(),
+            restarts: 0,
+        };
+        for i in 0..n {
+            let slot = pool.spawn(i, 0)?;
+            pool.slots.push(slot);
+        }
+        Ok(pool)
+    }
+
+    fn spawn(&self, index: usize, generation: u32) -> Result<Slot, PoolError> {
+        let name = ipc::service_name(&self.run_id, index, generation);
+        let service = ipc::open_service(&self.node, &name)?;
+        let client = ipc::client(&service)?;
+        let child = Command::new(&self.exe)
+            .arg("--service")
+            .arg(&name)
+            .stdin(Stdio::null())
+            .spawn()
+            .map_err(|source| PoolError::Spawn {
+                exe: self.exe.clone(),
+                source,
+            })?;
+        Ok(Slot {
+            generation,
+            child,
+            service,
+            client,
+            state: SlotState::Starting(Instant::now()),
+            failed_starts: 0,
+        })
+    }
+
+    /// Number of slots.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Whether there are no slots.
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Process ids of the live workers (for tests and diagnostics).
+    pub fn pids(&self) -> Vec<u32> {
+        self.slots.iter().map(|s| s.child.id()).collect()
+    }
+
+    /// Whether slot `i` can take a job now.
+    pub fn is_idle(&self, i: usize) -> bool {
+        matches!(self.slots[i].state, SlotState::Idle)
+    }
+
+    /// Sends the job at `position` to idle slot `i`.
+    pub fn send(&mut self, i: usize, position: usize, job: &Job) -> Result<(), PoolError> {
+        let pending = ipc::send_job(&self.slots[i].client, job)?;
+        self.slots[i].state = SlotState::Busy { position, pending };
+        Ok(())
+    }
+
+    /// Checks slot `i` once: starts finishing, replies arriving, deaths (then restarts it).
+    pub fn poll(&mut self, i: usize) -> Result<Option<Event>, PoolError> {
+        if let Some(status) = self.slots[i].child.try_wait().ok().flatten() {
+            let held = match &self.slots[i].state {
+                SlotState::Busy { position, .. } => Some(*position),
+                _ => None,
+            };
+            let was_starting = matches!(self.slots[i].state, SlotState::Starting(_));
+            let failed = self.slots[i].failed_starts + u32::from(was_starting);
+            if failed >= MAX_FAILED_STARTS {
+                return Err(PoolError::NoStart {
+                    slot: i,
+                    last: status.to_string(),
+                });
+            }
+            let generation = self.slots[i].generation + 1;
+            let mut slot = self.spawn(i, generation)?;
+            slot.failed_starts = failed;
+            self.slots[i] = slot;
+            self.restarts += 1;
+            return Ok(Some(Event::Died {
+                position: held,
+                status: status.to_string(),
+            }));
+        }
+        let slot = &mut self.slots[i];
+        match &slot.state {
+            SlotState::Starting(since) => {
+                if slot.service.dynamic_config().number_of_servers() > 0 {
+                    slot.state = SlotState::Idle;
+                    slot.failed_starts = 0;
+                } else if since.elapsed() > START_TIMEOUT {
+                    // Treat as dead: kill it, and the next poll restarts it.
+                    let _ = slot.child.kill();
+                    let _ = slot.child.wait();
+                    slot.failed_starts += 1;
+                }
+                Ok(None)
+            }
+            SlotState::Idle => Ok(None),
+            SlotState::Busy { position, pending } => match ipc::poll_reply(pending)? {
+                Some(reply) => {
+                    let position = *position;
+                    slot.state = SlotState::Idle;
+                    Ok(Some(Event::Reply { position, reply }))
+                }
+                None => Ok(None),
+            },
+        }
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        for s in &mut self.slots {
+            let _ = s.child.kill();
+            let _ = s.child.wait();
+        }
+    }
+}
