@@ -148,11 +148,16 @@ impl Pool {
         matches!(self.slots[i].state, SlotState::Idle)
     }
 
-    /// Sends the job at `position` to idle slot `i`.
-    pub fn send(&mut self, i: usize, position: usize, job: &Job) -> Result<(), PoolError> {
+    /// Sends the job at `position` to idle slot `i`; `false` when the request reached no
+    /// server (the worker is counted in the service before its connection to this client is
+    /// up, and such a request is dropped): the slot stays idle and the job should be retried.
+    pub fn send(&mut self, i: usize, position: usize, job: &Job) -> Result<bool, PoolError> {
         let pending = ipc::send_job(&self.slots[i].client, job)?;
+        if pending.number_of_server_connections() == 0 {
+            return Ok(false);
+        }
         self.slots[i].state = SlotState::Busy { position, pending };
-        Ok(())
+        Ok(true)
     }
 
     /// Checks slot `i` once: starts finishing, replies arriving, deaths (then restarts it).

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// A job whose worker died this many times is recorded as failed instead of retried again.
-pub const MAX_JOB_ATTEMPTS: u32 = 3;
+pub const MAX_JOB_ATTEMPTS: u32 = 5;
 
 /// How to run a sweep.
 #[derive(Debug, Clone)]
@@ -253,9 +253,12 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                 if pool.is_idle(i) {
                     if let Some(p) = queue.pop_front() {
                         let t = Instant::now();
-                        pool.send(i, p, &jobs[p])?;
+                        if pool.send(i, p, &jobs[p])? {
+                            busy = true;
+                        } else {
+                            queue.push_front(p);
+                        }
                         stats.ipc_s += t.elapsed().as_secs_f64();
-                        busy = true;
                     }
                 }
             }

@@ -1,0 +1,77 @@
+//! The real `foresight-worker` process answers jobs over iceoryx2, rejects garbage, and exits
+//! when its parent does.
+use foresight_labeler::ipc::{self, Reply};
+use foresight_labeler::{EnvSpec, Job, PlannerSettings, StatePolicy, StateSpec};
+use foresight_schema::Domain;
+use iceoryx2::prelude::PortFactory as _;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn wait_reply(pending: &ipc::PendingJob) -> Reply {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        if let Some(r) = ipc::poll_reply(pending).unwrap() {
+            return r;
+        }
+        assert!(Instant::now() < deadline, "no reply");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+#[test]
+fn a_worker_process_labels_a_job_sent_over_shared_memory() {
+    let node = ipc::node().unwrap();
+    let name = ipc::service_name(&format!("test-{}", std::process::id()), 0, 0);
+    let service = ipc::open_service(&node, &name).unwrap();
+    let client = ipc::client(&service).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_foresight-worker"))
+        .args(["--service", &name])
+        .stdin(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while service.dynamic_config().number_of_servers() == 0 {
+        assert!(Instant::now() < deadline, "worker did not attach");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let job = Job {
+        index: 3,
+        sweep_id: "ipc".into(),
+        env_index: 0,
+        domain: Domain::Restaurant,
+        env: EnvSpec::Restaurant {
+            seed: 5,
+            serving_tables: 3,
+            copies: 1,
+            extra_categories: 0,
+            layouts: None,
+        },
+        states: vec![StateSpec {
+            state_id: 0,
+            seed: 9,
+        }],
+        policy: StatePolicy::Random,
+        planner: PlannerSettings::default(),
+    };
+    let pending = ipc::send_job(&client, &job).unwrap();
+    let Reply::Done(result) = wait_reply(&pending) else {
+        panic!("job rejected")
+    };
+    drop(pending);
+    assert_eq!(result.index, 3);
+    assert_eq!(result.records.len(), 1);
+    assert!(result.failures.is_empty());
+    let local = foresight_labeler::Labeler::new().run(&job);
+    assert_eq!(
+        result.records, local.records,
+        "the worker labels as the library does"
+    );
+
+    // Not a job: rejected, and the worker stays up for the next request.
+    let request = client.loan_slice_uninit(5).unwrap();
+    let pending = request.write_from_slice(b"hello").send().unwrap();
+    assert!(matches!(wait_reply(&pending), Reply::Rejected(_)));
+    assert!(child.try_wait().unwrap().is_none());
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
