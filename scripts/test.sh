@@ -7,6 +7,9 @@ if [ ! -d "${FORESIGHT_SHARED:-../shared}/data" ]; then
   echo "error: ${FORESIGHT_SHARED:-../shared}/data not found: the tests read the shared reference data there" >&2
   exit 1
 fi
+# pyarrow and mcap: the end-to-end tests read every sweep output through them.
+FORESIGHT_PYTHON=$(bash scripts/setup-python.sh)
+export FORESIGHT_PYTHON
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings
 cargo test --workspace
