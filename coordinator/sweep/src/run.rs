@@ -281,7 +281,9 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
         }
         stats.writing_s += t.elapsed().as_secs_f64();
         if !busy {
-            std::thread::sleep(Duration::from_micros(200));
+            // Jobs take seconds: a millisecond of latency costs nothing, and polling less
+            // leaves the cores to the workers.
+            std::thread::sleep(Duration::from_millis(1));
         }
     }
     let t = Instant::now();
