@@ -167,6 +167,7 @@ fn run(
     let mut helpful: HashMap<u32, Vec<u32>> = HashMap::new();
     let use_preferred = config.preferred_operators && !matches!(config.kind, SearchKind::Astar);
     let mut turn = 0u64;
+    let mut next: State = Vec::with_capacity(words);
     let bytes_per_state = (words * 8 + 64) as u64;
     loop {
         turn += 1;
@@ -233,7 +234,9 @@ fn run(
             if !applicable(op, &state) {
                 continue;
             }
-            let mut next = state.clone();
+            // Most successors are duplicates: build them in a reused buffer, copy only new ones.
+            next.clear();
+            next.extend_from_slice(&state);
             for &d in &op.del {
                 clear(&mut next, d);
             }
@@ -243,7 +246,7 @@ fn run(
             stats.generated += 1;
             let ng = g + op.cost;
             let preferred = use_preferred && preferred_now.binary_search(&(oi as u32)).is_ok();
-            if let Some(&sid) = index.get(&next) {
+            if let Some(&sid) = index.get(next.as_slice()) {
                 let nid = sid as usize; // node ids equal state ids
                 if ng < nodes[nid].g {
                     if nodes[nid].closed {
@@ -274,7 +277,7 @@ fn run(
                 helpful.insert(nid, e.preferred);
             }
             states.push(next.clone());
-            index.insert(next, nid);
+            index.insert(next.clone(), nid);
             nodes.push(Node {
                 state: nid,
                 g: ng,

@@ -125,7 +125,15 @@ impl RelaxedTask {
     /// The facts true in `state`: its atoms, the complements of its false atoms, and the
     /// always-true fact.
     pub fn initial_facts(&self, state: &State) -> Vec<u32> {
-        let mut out = vec![self.true_fact];
+        let mut out = Vec::new();
+        self.initial_facts_into(state, &mut out);
+        out
+    }
+
+    /// [`RelaxedTask::initial_facts`] into a reused buffer.
+    pub fn initial_facts_into(&self, state: &State, out: &mut Vec<u32>) {
+        out.clear();
+        out.push(self.true_fact);
         for &(a, c) in &self.complements {
             if !crate::ground::test(state, a) {
                 out.push(c);
@@ -141,7 +149,6 @@ impl RelaxedTask {
                 bits &= bits - 1;
             }
         }
-        out
     }
 }
 
@@ -165,6 +172,7 @@ pub struct Exploration {
     pub op_pre_cost: Vec<u64>,
     unsatisfied: Vec<u32>,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
+    initial: Vec<u32>,
 }
 
 impl Exploration {
@@ -209,9 +217,24 @@ impl Exploration {
         self.unsatisfied
             .extend(task.ops.iter().map(|o| o.pre.len() as u32));
         self.heap.clear();
-        for f in task.initial_facts(state) {
+        // The state's facts cost 0 and come first in Dijkstra order anyway: settle them
+        // straight from a list (there are hundreds, counting complements) instead of the heap.
+        let mut initial = std::mem::take(&mut self.initial);
+        task.initial_facts_into(state, &mut initial);
+        for &f in &initial {
             self.fact_cost[f as usize] = 0;
-            self.heap.push(Reverse((0, f)));
+        }
+        let mut goal_settled = false;
+        for &f in &initial {
+            if stop_at_goal && f == task.goal_fact {
+                goal_settled = true;
+                break;
+            }
+            self.settle(task, f, 0, costs, combine);
+        }
+        self.initial = initial;
+        if goal_settled {
+            return 0;
         }
         while let Some(Reverse((c, f))) = self.heap.pop() {
             if c > self.fact_cost[f as usize] {
@@ -220,20 +243,26 @@ impl Exploration {
             if stop_at_goal && f == task.goal_fact {
                 break;
             }
-            for &o in &task.consumers[f as usize] {
-                let o = o as usize;
-                self.op_pre_cost[o] = match combine {
-                    Combine::Max => self.op_pre_cost[o].max(c),
-                    Combine::Sum => self.op_pre_cost[o].saturating_add(c),
-                };
-                self.unsatisfied[o] -= 1;
-                if self.unsatisfied[o] == 0 {
-                    let v = self.op_pre_cost[o].saturating_add(costs[o]);
-                    self.relax_effects(task, o, v);
-                }
-            }
+            self.settle(task, f, c, costs, combine);
         }
         self.fact_cost[task.goal_fact as usize]
+    }
+
+    /// Fact `f` has its final cost `c`: count it in the operators that need it and relax the
+    /// effects of those it completes.
+    fn settle(&mut self, task: &RelaxedTask, f: u32, c: u64, costs: &[u64], combine: Combine) {
+        for &o in &task.consumers[f as usize] {
+            let o = o as usize;
+            self.op_pre_cost[o] = match combine {
+                Combine::Max => self.op_pre_cost[o].max(c),
+                Combine::Sum => self.op_pre_cost[o].saturating_add(c),
+            };
+            self.unsatisfied[o] -= 1;
+            if self.unsatisfied[o] == 0 {
+                let v = self.op_pre_cost[o].saturating_add(costs[o]);
+                self.relax_effects(task, o, v);
+            }
+        }
     }
 
     /// After the costs of the `changed` operators decreased, brings a completed hmax
