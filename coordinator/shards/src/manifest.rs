@@ -140,16 +140,8 @@ impl Manifest {
     /// Checks every shard and log exists with its recorded checksum.
     pub fn verify(&self, dir: &Path) -> Result<(), ShardError> {
         for s in &self.shards {
-            for (file, sum) in [(&s.parquet, &s.parquet_sha256), (&s.mcap, &s.mcap_sha256)] {
-                let path = dir.join(file);
-                let bytes = crate::read_file(&path)?;
-                if crate::sha256_hex(&bytes) != *sum {
-                    return Err(ShardError::corrupt(
-                        &path,
-                        "checksum differs from the manifest's (the file is corrupt or was changed)",
-                    ));
-                }
-            }
+            verified_bytes(&dir.join(&s.parquet), &s.parquet_sha256)?;
+            verified_bytes(&dir.join(&s.mcap), &s.mcap_sha256)?;
         }
         Ok(())
     }
@@ -160,13 +152,7 @@ impl Manifest {
         let mut out = Vec::with_capacity(self.records as usize);
         for s in &self.shards {
             let path = dir.join(&s.parquet);
-            let bytes = crate::read_file(&path)?;
-            if crate::sha256_hex(&bytes) != s.parquet_sha256 {
-                return Err(ShardError::corrupt(
-                    &path,
-                    "checksum differs from the manifest's (the file is corrupt or was changed)",
-                ));
-            }
+            let bytes = verified_bytes(&path, &s.parquet_sha256)?;
             let records = crate::parquet::read_shard_bytes(&path, bytes)?;
             if records.len() != s.records as usize {
                 return Err(ShardError::corrupt(
@@ -178,6 +164,18 @@ impl Manifest {
         }
         Ok(out)
     }
+}
+
+/// A file's bytes, checked against the SHA-256 the manifest recorded for it.
+fn verified_bytes(path: &Path, sha256: &str) -> Result<Vec<u8>, ShardError> {
+    let bytes = crate::read_file(path)?;
+    if crate::sha256_hex(&bytes) != sha256 {
+        return Err(ShardError::corrupt(
+            path,
+            "checksum differs from the manifest's (the file is corrupt or was changed)",
+        ));
+    }
+    Ok(bytes)
 }
 
 /// Canonical JSON (keys sorted, as serde_json's map is) and its SHA-256.
