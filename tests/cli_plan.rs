@@ -166,3 +166,47 @@ fn exit_codes_for_unsolvable_timeout_bad_input_and_invalid_plans() {
     ]);
     assert_eq!(c, Some(2));
 }
+
+/// Regression: weighted A* reopens states; the reported cost must be the plan's own cost, not
+/// a stale g (this restaurant, state and task gave 2656 for a plan costing 2655).
+#[test]
+fn weighted_astar_reports_the_cost_of_the_plan_it_prints() {
+    let dir = tempfile::tempdir().unwrap();
+    let env = dir.path().join("r.json");
+    let layouts = shared_data().join("restaurant/layouts.json");
+    generate_restaurant(&env, 15029273285042367968, &["--layouts", &s(&layouts)]);
+    ok([
+        "pddl",
+        &s(&env),
+        "--state-seed",
+        "5859073656268927874",
+        "--task",
+        "serve-coffee/mug|1/servingtable|1",
+        "--out-dir",
+        &s(dir.path()),
+    ]);
+    let (domain, problem) = (
+        dir.path().join("domain.pddl"),
+        dir.path().join("problem.pddl"),
+    );
+    let plan = dir.path().join("plan.txt");
+    let out = ok([
+        "plan",
+        &s(&domain),
+        &s(&problem),
+        "--search",
+        "wastar",
+        "--heuristic",
+        "ff",
+        "--json",
+        "--plan-out",
+        &s(&plan),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let checked = ok(["validate", &s(&domain), &s(&problem), &s(&plan)]);
+    let cost = v["cost"].as_u64().unwrap();
+    assert!(
+        checked.contains(&format!("cost {cost}")),
+        "plan reports {cost}, the validator says: {checked}"
+    );
+}

@@ -55,6 +55,7 @@ struct Slot {
     client: JobClient,
     state: SlotState,
     failed_starts: u32,
+    failed_sends: u32,
 }
 
 /// What happened to a slot during one poll.
@@ -125,6 +126,7 @@ impl Pool {
             client,
             state: SlotState::Starting(Instant::now()),
             failed_starts: 0,
+            failed_sends: 0,
         })
     }
 
@@ -151,12 +153,30 @@ impl Pool {
     /// Sends the job at `position` to idle slot `i`; `false` when the request reached no
     /// server (the worker is counted in the service before its connection to this client is
     /// up, and such a request is dropped): the slot stays idle and the job should be retried.
+    /// A send that fails outright (the worker went away mid-send) kills the worker, so the
+    /// next poll restarts it; after [`MAX_FAILED_STARTS`] such failures in a row the sweep stops.
     pub fn send(&mut self, i: usize, position: usize, job: &Job) -> Result<bool, PoolError> {
-        let pending = ipc::send_job(&self.slots[i].client, job)?;
+        let slot = &mut self.slots[i];
+        let pending = match ipc::send_job(&slot.client, job) {
+            Ok(p) => p,
+            Err(e) => {
+                slot.failed_sends += 1;
+                if slot.failed_sends >= MAX_FAILED_STARTS {
+                    return Err(e.into());
+                }
+                tracing::warn!(
+                    "sending job {} to worker {i} failed ({e}); restarting it",
+                    job.index
+                );
+                let _ = slot.child.kill();
+                return Ok(false);
+            }
+        };
         if pending.number_of_server_connections() == 0 {
             return Ok(false);
         }
-        self.slots[i].state = SlotState::Busy { position, pending };
+        slot.failed_sends = 0;
+        slot.state = SlotState::Busy { position, pending };
         Ok(true)
     }
 
@@ -176,8 +196,10 @@ impl Pool {
                 });
             }
             let generation = self.slots[i].generation + 1;
+            let failed_sends = self.slots[i].failed_sends;
             let mut slot = self.spawn(i, generation)?;
             slot.failed_starts = failed;
+            slot.failed_sends = failed_sends;
             self.slots[i] = slot;
             self.restarts += 1;
             return Ok(Some(Event::Died {

@@ -196,10 +196,12 @@ fn run(
                 cur = nodes[cur].parent as usize;
             }
             plan.reverse();
-            return Outcome::Solved {
-                plan,
-                cost: nodes[id].g,
-            };
+            // The plan's own cost, not the node's g: with reopening, a node's g can be stale
+            // (its parent was later reached more cheaply and the node not re-expanded), so the
+            // parent chain may be cheaper than g. Under A* they agree; under weighted A* they
+            // need not (found by `foresight replay --validate` on a 10,000-state sweep).
+            let cost = plan.iter().map(|&o| task.operators[o as usize].cost).sum();
+            return Outcome::Solved { plan, cost };
         }
         if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
             return Outcome::Timeout;
