@@ -72,7 +72,7 @@ pub struct RunStats {
     pub writing_s: f64,
     /// Workers restarted after dying.
     pub worker_restarts: u32,
-    /// Records per second of wall time.
+    /// Records written by this run (not earlier ones it resumed) per second of wall time.
     pub records_per_s: f64,
 }
 

@@ -174,6 +174,7 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
         manifest,
     )?;
     writer.save()?;
+    let records_before = writer.manifest.records;
 
     let total_states: u64 = jobs[start_position..]
         .iter()
@@ -293,7 +294,8 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     drop(pool);
     bar.finish_and_clear();
     stats.wall_s = started.elapsed().as_secs_f64();
-    let records_run: u64 = writer.manifest.records;
+    // This invocation's records only: a resumed run's rate is not inflated by earlier work.
+    let records_run: u64 = writer.manifest.records - records_before;
     stats.records_per_s = if stats.wall_s > 0.0 {
         records_run as f64 / stats.wall_s
     } else {
