@@ -92,14 +92,15 @@ impl ShardWriter {
         Ok(())
     }
 
-    /// Writes what is left and marks the run complete.
+    /// Writes what is left and marks the manifest complete; [`ShardWriter::save`] it after
+    /// adding the run's statistics.
     pub fn finish(&mut self) -> Result<(), ShardError> {
         if !self.buffer.is_empty() {
             self.write_shard(self.buffer.len())?;
         }
         self.settle();
         self.manifest.complete = self.manifest.jobs_done == self.manifest.jobs_total;
-        self.manifest.write(&self.dir)
+        Ok(())
     }
 
     /// Writes the manifest as it is (e.g. at the start of a run, so `--resume` finds it).
@@ -132,9 +133,10 @@ impl ShardWriter {
             foresight_shards::parquet::write_shard(&self.dir.join(&parquet), &records)?;
         let mcap_sha256 =
             foresight_shards::mcap::write_log(&self.dir.join(&mcap), &envs, &records)?;
-        // Account the written records against the jobs they came from.
+        // Account the written records against the jobs they came from, oldest first.
         let mut left = n;
         while left > 0 {
+            self.settle();
             let front = self
                 .unwritten
                 .front_mut()
@@ -142,13 +144,7 @@ impl ShardWriter {
             let take = front.1.min(left);
             front.1 -= take;
             left -= take;
-            if front.1 == 0 {
-                let (position, _) = self.unwritten.pop_front().expect("front exists");
-                self.manifest.jobs_done = position + 1;
-                self.manifest.partial_records = 0;
-            } else {
-                self.manifest.partial_records += take as u32;
-            }
+            self.manifest.partial_records += take as u32;
         }
         self.settle();
         self.manifest.records += n as u64;
@@ -162,11 +158,10 @@ impl ShardWriter {
             last: records.last().expect("n ≥ 1").id.clone(),
         });
         // Environments no longer referenced by buffered records can go.
+        // (A later job of the same environment brings it again in its result.)
         let still: std::collections::BTreeSet<u32> =
             self.buffer.iter().map(|r| r.id.env_index).collect();
-        let last_env = self.environments.keys().next_back().copied();
-        self.environments
-            .retain(|i, _| still.contains(i) || Some(*i) == last_env);
+        self.environments.retain(|i, _| still.contains(i));
         self.manifest.write(&self.dir)
     }
 }
