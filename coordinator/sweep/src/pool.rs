@@ -140,11 +140,6 @@ impl Pool {
         self.slots.is_empty()
     }
 
-    /// Process ids of the live workers (for tests and diagnostics).
-    pub fn pids(&self) -> Vec<u32> {
-        self.slots.iter().map(|s| s.child.id()).collect()
-    }
-
     /// Whether slot `i` can take a job now.
     pub fn is_idle(&self, i: usize) -> bool {
         matches!(self.slots[i].state, SlotState::Idle)
@@ -214,10 +209,9 @@ impl Pool {
                     slot.state = SlotState::Idle;
                     slot.failed_starts = 0;
                 } else if since.elapsed() > START_TIMEOUT {
-                    // Treat as dead: kill it, and the next poll restarts it.
+                    // Treat as dead: kill it; the next poll counts the failed start and
+                    // restarts it.
                     let _ = slot.child.kill();
-                    let _ = slot.child.wait();
-                    slot.failed_starts += 1;
                 }
                 Ok(None)
             }
