@@ -33,8 +33,7 @@ fn main() {
         },
     )
     .unwrap();
-    let mut init = planner.state(&env, &state);
-    planner.task.fit(&mut init);
+    let init = planner.search_state(&env, &state);
     let search_kind = args.get(3).cloned().unwrap_or_else(|| "wastar".into());
     let weight: f64 = args.get(4).map_or(2.0, |s| s.parse().unwrap());
     let settings = PlannerSettings {

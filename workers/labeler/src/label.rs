@@ -195,8 +195,7 @@ fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, 
         reason,
     };
     let state = sample_state(&p.env, job.policy, spec).map_err(|r| failure(None, r))?;
-    let mut init = p.planner.state(&p.env, &state);
-    p.planner.task.fit(&mut init);
+    let init = p.planner.search_state(&p.env, &state);
     let (config, portfolio) = search_config(&job.planner);
     let mut tasks = Vec::with_capacity(p.goals.len());
     for (i, goal) in p.goals.iter().enumerate() {

@@ -66,6 +66,14 @@ impl EnvPlanner {
         bits
     }
 
+    /// The grounded state of `state`, sized for every atom interned so far (goals included),
+    /// ready to search from.
+    pub fn search_state(&mut self, env: &Environment, state: &State) -> Bits {
+        let mut bits = self.state(env, state);
+        self.task.fit(&mut bits);
+        bits
+    }
+
     /// The grounded goal of a task.
     pub fn goal(&mut self, env: &Environment, goal: &Goal) -> Result<GoalSpec, PlanningError> {
         let condition = goal_condition(env, &mut self.names, goal);
@@ -81,8 +89,7 @@ impl EnvPlanner {
         config: &SearchConfig,
     ) -> Result<(Outcome, SearchStats), PlanningError> {
         let goal = self.goal(env, goal)?;
-        let mut init = self.state(env, state);
-        self.task.fit(&mut init);
+        let init = self.search_state(env, state);
         Ok(search(&self.task, &init, &goal, config))
     }
 }
