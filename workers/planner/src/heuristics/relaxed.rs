@@ -224,18 +224,11 @@ impl Exploration {
         for &f in &initial {
             self.fact_cost[f as usize] = 0;
         }
-        let mut goal_settled = false;
+        // (The artificial goal fact is never among them: only the goal operators add it.)
         for &f in &initial {
-            if stop_at_goal && f == task.goal_fact {
-                goal_settled = true;
-                break;
-            }
             self.settle(task, f, 0, costs, combine);
         }
         self.initial = initial;
-        if goal_settled {
-            return 0;
-        }
         while let Some(Reverse((c, f))) = self.heap.pop() {
             if c > self.fact_cost[f as usize] {
                 continue;
