@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod canvas;
+pub mod plot;
 
 use canvas::{text_width, Canvas, PngCanvas, Rgba, Style, SvgCanvas};
 use foresight_schema::geometry::{bounding_box, polygon_centroid};

@@ -85,6 +85,31 @@ fn object_bits(domain: Domain, o: &MovableObject, dirty: bool, filled: bool) -> 
         .fold(0, |bits, (i, &f)| bits | (u32::from(f) << i))
 }
 
+/// Every node name a scene graph of either domain can carry, sorted and without repeats:
+/// the vocabulary the estimator's name embeddings must cover.
+pub fn vocabulary() -> Vec<String> {
+    let mut names: Vec<String> = [Domain::Restaurant, Domain::Home]
+        .iter()
+        .map(|d| d.as_str().to_string())
+        .chain(std::iter::once("robot".to_string()))
+        .chain(crate::restaurant::ROOM_TYPES.iter().map(|t| room_name(t)))
+        .chain(
+            crate::restaurant::all_categories()
+                .into_iter()
+                .map(|c| category_name(Domain::Restaurant, c)),
+        )
+        .chain(crate::catalog::HOME_ROOM_TYPES.iter().map(|t| room_name(t)))
+        .chain(
+            crate::catalog::all_home_types()
+                .into_iter()
+                .map(|t| category_name(Domain::Home, t)),
+        )
+        .collect();
+    names.sort();
+    names.dedup();
+    names
+}
+
 /// The scene graph of `state` in `env`. Positions are in grid units (metres / cell size).
 pub fn scene_graph(env: &Environment, state: &State) -> SceneGraph {
     let unit = |p: Point2| [p.x / env.grid.cell_size, p.y / env.grid.cell_size];

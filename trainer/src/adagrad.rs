@@ -1,0 +1,82 @@
+//! Adagrad (tch has none) with PyTorch's update rule, and the StepLR schedule.
+use tch::Tensor;
+
+/// Adagrad over a fixed set of parameters: `sum += g²; p -= lr · g / (√sum + eps)`.
+pub struct Adagrad {
+    params: Vec<Tensor>,
+    sums: Vec<Tensor>,
+    eps: f64,
+}
+
+impl Adagrad {
+    /// PyTorch's default epsilon.
+    pub const EPS: f64 = 1e-10;
+
+    /// An optimiser over `params` with zero initial accumulators.
+    pub fn new(params: Vec<Tensor>) -> Self {
+        let sums = params.iter().map(Tensor::zeros_like).collect();
+        Adagrad {
+            params,
+            sums,
+            eps: Self::EPS,
+        }
+    }
+
+    /// Clears every parameter's gradient.
+    pub fn zero_grad(&mut self) {
+        for p in &mut self.params {
+            p.zero_grad();
+        }
+    }
+
+    /// One update with learning rate `lr`.
+    pub fn step(&mut self, lr: f64) {
+        tch::no_grad(|| {
+            for (p, sum) in self.params.iter_mut().zip(self.sums.iter_mut()) {
+                let g = p.grad();
+                if !g.defined() {
+                    continue;
+                }
+                let _ = sum.addcmul_(&g, &g);
+                let std = sum.sqrt() + self.eps;
+                let _ = p.addcdiv_(&(&g * -lr), &std);
+            }
+        });
+    }
+}
+
+/// StepLR: the learning rate after `step` optimiser steps, halving (γ) every `step_size`.
+pub fn step_lr(base: f64, gamma: f64, step_size: u64, step: u64) -> f64 {
+    base * gamma.powi((step / step_size.max(1)) as i32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_the_closed_form_on_a_quadratic() {
+        // f(p) = p² from p = 3, lr 0.5: after the first step sum = 36, p = 3 − 0.5·6/6.
+        let p = Tensor::from_slice(&[3.0f32]).set_requires_grad(true);
+        let mut opt = Adagrad::new(vec![p.shallow_clone()]);
+        let loss = (&p * &p).sum(tch::Kind::Float);
+        loss.backward();
+        opt.step(0.5);
+        opt.zero_grad();
+        assert!((p.double_value(&[0]) - 2.5).abs() < 1e-6);
+        let loss = (&p * &p).sum(tch::Kind::Float);
+        loss.backward();
+        opt.step(0.5);
+        // g = 5, sum = 61, p = 2.5 − 0.5·5/√61.
+        let expected = 2.5 - 0.5 * 5.0 / 61f64.sqrt();
+        assert!((p.double_value(&[0]) - expected).abs() < 1e-5);
+    }
+
+    #[test]
+    fn step_lr_halves_every_step_size() {
+        assert_eq!(step_lr(0.02, 0.5, 1000, 0), 0.02);
+        assert_eq!(step_lr(0.02, 0.5, 1000, 999), 0.02);
+        assert_eq!(step_lr(0.02, 0.5, 1000, 1000), 0.01);
+        assert_eq!(step_lr(0.02, 0.5, 1000, 2500), 0.005);
+    }
+}

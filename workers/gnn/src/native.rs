@@ -1,0 +1,363 @@
+//! Native inference: the trained network evaluated in plain Rust (no libtorch), batched over
+//! many graphs at once.
+//!
+//! At load time the first layer's four projections of every vocabulary word are computed
+//! once (a name embedding is a fixed input), BatchNorm is reduced to a per-channel scale and
+//! shift, and each layer's query/key/value/skip weights are fused into one matrix, so a
+//! forward pass is one matrix product per layer plus the per-edge attention.
+use crate::features::{EncodedGraph, Encoder, GraphBatch};
+use crate::spec::{ModelSpec, VOCABULARY_TENSOR, WEIGHTS_FILE};
+use crate::vocab::f32_values;
+use crate::GnnError;
+use foresight_schema::SceneGraph;
+use safetensors::tensor::{Dtype, SafeTensors};
+use sha2::{Digest, Sha256};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// One conv layer, arranged for `X · W`.
+#[derive(Debug, Clone)]
+struct Layer {
+    input: usize,
+    out: usize,
+    /// `input × 4·out`, blocks query | key | value | skip (layer 0: the rows after the
+    /// embedding only).
+    weights: Vec<f32>,
+    /// `4·out` biases (layer 0: folded into `word_projections`).
+    bias: Vec<f32>,
+    /// The edge attribute's projection (shared by key and value), `out`.
+    edge: Vec<f32>,
+    /// BatchNorm in eval mode as `x · scale + shift`.
+    scale: Vec<f32>,
+    shift: Vec<f32>,
+}
+
+/// A loaded model, ready to score scene graphs.
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    spec: ModelSpec,
+    encoder: Encoder,
+    layers: Vec<Layer>,
+    /// Per vocabulary word, layer 0's four projections of its embedding plus the biases.
+    word_projections: Vec<f32>,
+    head: Vec<f32>,
+    head_bias: f32,
+    negative_slope: f32,
+    dir: PathBuf,
+}
+
+/// The tensors of a weights file by name, checked against the expected shapes.
+pub struct WeightFile {
+    tensors: HashMap<String, (Vec<usize>, Vec<f32>)>,
+    path: PathBuf,
+}
+
+impl WeightFile {
+    /// Parses a safetensors file's bytes (every tensor must be F32).
+    pub fn parse(bytes: &[u8], path: &Path) -> Result<Self, GnnError> {
+        let st = SafeTensors::deserialize(bytes).map_err(|e| GnnError::bad_file(path, e))?;
+        let mut tensors = HashMap::new();
+        for (name, view) in st.tensors() {
+            if view.dtype() != Dtype::F32 {
+                return Err(GnnError::bad_file(
+                    path,
+                    format!("tensor {name:?} is {:?}, expected F32", view.dtype()),
+                ));
+            }
+            tensors.insert(name, (view.shape().to_vec(), f32_values(view.data())));
+        }
+        Ok(WeightFile {
+            tensors,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The values of `name`, which must have `shape`.
+    pub fn take(&mut self, name: &str, shape: &[usize]) -> Result<Vec<f32>, GnnError> {
+        let (s, v) = self
+            .tensors
+            .remove(name)
+            .ok_or_else(|| GnnError::bad_file(&self.path, format!("no tensor {name:?}")))?;
+        if s != shape {
+            return Err(GnnError::bad_file(
+                &self.path,
+                format!("tensor {name:?} has shape {s:?}, the model.json describes {shape:?}"),
+            ));
+        }
+        Ok(v)
+    }
+
+    /// Names left after every expected tensor was taken.
+    pub fn leftover(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.tensors.keys().cloned().collect();
+        v.sort();
+        v
+    }
+}
+
+fn matmul_into(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    debug_assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    if m == 0 || n == 0 || k == 0 {
+        return;
+    }
+    // SAFETY: the slices hold at least m·k, k·n and m·n values, row-major (asserted above in
+    // debug builds; every caller sizes them from the same m, k, n).
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            k as isize,
+            1,
+            b.as_ptr(),
+            n as isize,
+            1,
+            1.0,
+            c.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+}
+
+impl Estimator {
+    /// Loads `DIR/model.json` and `DIR/model.safetensors`; errors name the file and the
+    /// mismatch.
+    pub fn load(dir: &Path) -> Result<Self, GnnError> {
+        let spec = ModelSpec::read(dir)?;
+        let path = dir.join(WEIGHTS_FILE);
+        let bytes = std::fs::read(&path).map_err(|source| GnnError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let digest = hex::encode(Sha256::digest(&bytes));
+        if digest != spec.weights_sha256 {
+            return Err(GnnError::bad_file(
+                &path,
+                format!(
+                    "SHA-256 is {digest}, model.json records {} (the weights were changed or \
+                     belong to another model)",
+                    spec.weights_sha256
+                ),
+            ));
+        }
+        let weights = WeightFile::parse(&bytes, &path)?;
+        Self::from_parts(spec, weights, dir)
+    }
+
+    /// Builds the estimator from a spec and its weights.
+    pub fn from_parts(spec: ModelSpec, mut w: WeightFile, dir: &Path) -> Result<Self, GnnError> {
+        spec.check()
+            .map_err(|m| GnnError::bad_file(dir.join(crate::spec::SPEC_FILE), m))?;
+        let arch = &spec.architecture;
+        let emb = spec.features.layout.embedding_dim;
+        let vocab = spec.vocabulary.len();
+        let embeddings = w.take(VOCABULARY_TENSOR, &[vocab, emb])?;
+        let eps = arch.batch_norm_eps as f32;
+        let mut layers = Vec::new();
+        let mut word_projections = Vec::new();
+        for l in 0..arch.hidden.len() {
+            let (input, out) = arch.layer_dims(l);
+            let mut fused = vec![0f32; input * 4 * out];
+            let mut bias = vec![0f32; 4 * out];
+            for (b, lin) in ["lin_query", "lin_key", "lin_value", "lin_skip"]
+                .iter()
+                .enumerate()
+            {
+                let wt = w.take(&format!("convs.{l}.{lin}.weight"), &[out, input])?;
+                let bs = w.take(&format!("convs.{l}.{lin}.bias"), &[out])?;
+                for o in 0..out {
+                    for i in 0..input {
+                        fused[i * 4 * out + b * out + o] = wt[o * input + i];
+                    }
+                    bias[b * out + o] = bs[o];
+                }
+            }
+            let edge = w.take(&format!("convs.{l}.lin_edge.weight"), &[out, 1])?;
+            let g = w.take(&format!("norms.{l}.weight"), &[out])?;
+            let beta = w.take(&format!("norms.{l}.bias"), &[out])?;
+            let mean = w.take(&format!("norms.{l}.running_mean"), &[out])?;
+            let var = w.take(&format!("norms.{l}.running_var"), &[out])?;
+            let scale: Vec<f32> = (0..out).map(|o| g[o] / (var[o] + eps).sqrt()).collect();
+            let shift: Vec<f32> = (0..out).map(|o| beta[o] - mean[o] * scale[o]).collect();
+            if l == 0 {
+                // Project every word once: rows 0..emb of the fused matrix.
+                word_projections = bias.repeat(vocab);
+                matmul_into(vocab, emb, 4 * out, &embeddings, &fused, &mut word_projections);
+                fused.drain(..emb * 4 * out);
+            }
+            layers.push(Layer {
+                input: if l == 0 { input - emb } else { input },
+                out,
+                weights: fused,
+                bias,
+                edge,
+                scale,
+                shift,
+            });
+        }
+        let last = *arch.hidden.last().expect("checked non-empty");
+        let head = w.take("lin.weight", &[1, 2 * last])?;
+        let head_bias = w.take("lin.bias", &[1])?[0];
+        let leftover = w.leftover();
+        if !leftover.is_empty() {
+            return Err(GnnError::bad_file(
+                &w.path,
+                format!("tensors the model.json does not describe: {leftover:?}"),
+            ));
+        }
+        let encoder = Encoder::new(
+            spec.features.layout.clone(),
+            spec.normaliser.clone(),
+            &spec.vocabulary,
+            format!("model {}", dir.display()),
+        );
+        Ok(Estimator {
+            negative_slope: arch.negative_slope as f32,
+            spec,
+            encoder,
+            layers,
+            word_projections,
+            head,
+            head_bias,
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The model's description.
+    pub fn spec(&self) -> &ModelSpec {
+        &self.spec
+    }
+
+    /// The directory it was loaded from.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The encoder matching this model's inputs.
+    pub fn encoder(&self) -> &Encoder {
+        &self.encoder
+    }
+
+    /// Estimated V_AP (cost units) of each scene graph, in one batched pass.
+    pub fn predict(&self, graphs: &[SceneGraph]) -> Result<Vec<f64>, GnnError> {
+        let encoded = graphs
+            .iter()
+            .map(|g| self.encoder.encode(g))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(self.predict_encoded(&encoded))
+    }
+
+    /// Estimated V_AP (cost units) of already encoded graphs.
+    pub fn predict_encoded(&self, graphs: &[EncodedGraph]) -> Vec<f64> {
+        let batch = GraphBatch::collate(graphs);
+        self.forward(&batch)
+            .into_iter()
+            .map(|y| self.spec.normaliser.denormalise_label(y))
+            .collect()
+    }
+
+    /// The network's raw (normalised) outputs for a batch, one per graph.
+    pub fn forward(&self, batch: &GraphBatch) -> Vec<f32> {
+        let n = batch.nodes();
+        // Edges grouped by target (counting sort), for the per-target softmax.
+        let mut start = vec![0usize; n + 1];
+        for &t in &batch.targets {
+            start[t as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0usize; batch.targets.len()];
+        for (e, &t) in batch.targets.iter().enumerate() {
+            order[fill[t as usize]] = e;
+            fill[t as usize] += 1;
+        }
+        let mut x: Vec<f32> = Vec::new();
+        let mut scores: Vec<f32> = Vec::new();
+        for (l, layer) in self.layers.iter().enumerate() {
+            let o = layer.out;
+            let w4 = 4 * o;
+            let mut p = vec![0f32; n * w4];
+            if l == 0 {
+                for (i, &name) in batch.names.iter().enumerate() {
+                    let row = name as usize * w4;
+                    p[i * w4..(i + 1) * w4]
+                        .copy_from_slice(&self.word_projections[row..row + w4]);
+                }
+                matmul_into(n, layer.input, w4, &batch.rest, &layer.weights, &mut p);
+            } else {
+                for row in p.chunks_exact_mut(w4) {
+                    row.copy_from_slice(&layer.bias);
+                }
+                matmul_into(n, layer.input, w4, &x, &layer.weights, &mut p);
+            }
+            let inv_sqrt = 1.0 / (o as f32).sqrt();
+            let mut next = vec![0f32; n * o];
+            for i in 0..n {
+                let q = &p[i * w4..i * w4 + o];
+                let edges = &order[start[i]..start[i + 1]];
+                let out = &mut next[i * o..(i + 1) * o];
+                if !edges.is_empty() {
+                    let q_edge: f32 = q.iter().zip(&layer.edge).map(|(a, b)| a * b).sum();
+                    scores.clear();
+                    let mut max = f32::NEG_INFINITY;
+                    for &e in edges {
+                        let j = batch.sources[e] as usize;
+                        let k = &p[j * w4 + o..j * w4 + 2 * o];
+                        let s = (q.iter().zip(k).map(|(a, b)| a * b).sum::<f32>()
+                            + batch.edge_attr[e] * q_edge)
+                            * inv_sqrt;
+                        max = max.max(s);
+                        scores.push(s);
+                    }
+                    let mut total = 0f32;
+                    for s in scores.iter_mut() {
+                        *s = (*s - max).exp();
+                        total += *s;
+                    }
+                    let mut edge_weight = 0f32;
+                    for (&e, &s) in edges.iter().zip(&scores) {
+                        let alpha = s / total;
+                        let j = batch.sources[e] as usize;
+                        let v = &p[j * w4 + 2 * o..j * w4 + 3 * o];
+                        for (acc, vv) in out.iter_mut().zip(v) {
+                            *acc += alpha * vv;
+                        }
+                        edge_weight += alpha * batch.edge_attr[e];
+                    }
+                    for (acc, we) in out.iter_mut().zip(&layer.edge) {
+                        *acc += edge_weight * we;
+                    }
+                }
+                let skip = &p[i * w4 + 3 * o..(i + 1) * w4];
+                for c in 0..o {
+                    let y = (out[c] + skip[c]) * layer.scale[c] + layer.shift[c];
+                    out[c] = if y >= 0.0 { y } else { y * self.negative_slope };
+                }
+            }
+            x = next;
+        }
+        let last = self.layers.last().map_or(0, |l| l.out);
+        let mut pooled = vec![0f32; batch.graphs * 2 * last];
+        for (i, &g) in batch.graph_of_node.iter().enumerate() {
+            let row = &mut pooled[g as usize * 2 * last..(g as usize + 1) * 2 * last];
+            for c in 0..last {
+                row[last + c] += x[i * last + c];
+            }
+        }
+        (0..batch.graphs)
+            .map(|g| {
+                let row = &mut pooled[g * 2 * last..(g + 1) * 2 * last];
+                let count = batch.node_counts[g].max(1) as f32;
+                for c in 0..last {
+                    row[c] = row[last + c] / count;
+                }
+                row.iter().zip(&self.head).map(|(a, b)| a * b).sum::<f32>() + self.head_bias
+            })
+            .collect()
+    }
+}
