@@ -91,7 +91,8 @@ pub fn load(dirs: &[PathBuf]) -> Result<Dataset, DataError> {
             graph: r.scene_graph,
         }));
     }
-    let (domain, _) = domain.ok_or_else(|| unusable(Path::new("."), "no data directories given"))?;
+    let (domain, _) =
+        domain.ok_or_else(|| unusable(Path::new("."), "no data directories given"))?;
     Ok(Dataset {
         domain,
         sources,

@@ -14,7 +14,11 @@ const EXIT_EXISTS: u8 = 2;
 const EXIT_IO: u8 = 31;
 
 #[derive(Debug, Parser)]
-#[command(name = "foresight-train", version, about = "Fit the anticipatory-cost GNN from sweep shards")]
+#[command(
+    name = "foresight-train",
+    version,
+    about = "Fit the anticipatory-cost GNN from sweep shards"
+)]
 struct Args {
     /// Sweep run directories (each with manifest.json).
     #[arg(long, required = true, num_args = 1..)]

@@ -52,7 +52,11 @@ impl TensorBatch {
                 .to_device(device),
             graph_of_node: idx(&batch.graph_of_node),
             node_counts: Tensor::from_slice(
-                &batch.node_counts.iter().map(|&c| c.max(1) as f32).collect::<Vec<_>>(),
+                &batch
+                    .node_counts
+                    .iter()
+                    .map(|&c| c.max(1) as f32)
+                    .collect::<Vec<_>>(),
             )
             .to_device(device),
             graphs: batch.graphs as i64,
@@ -159,26 +163,20 @@ impl Net {
             let skip = p.narrow(1, 3 * o, o);
             let e = b.edge_attr.matmul(&conv.edge.ws.tr());
             let keys = k.index_select(0, &b.sources) + &e;
-            let scores = (q.index_select(0, &b.targets) * &keys)
-                .sum_dim_intlist(-1, false, Kind::Float)
-                / (o as f64).sqrt();
+            let scores =
+                (q.index_select(0, &b.targets) * &keys).sum_dim_intlist(-1, false, Kind::Float)
+                    / (o as f64).sqrt();
             // Softmax over each target's incoming edges; the max is a constant for the
             // gradient (softmax is shift-invariant), so it is taken without one.
             let max = Tensor::full([nodes], f64::NEG_INFINITY, (Kind::Float, p.device()))
-                .scatter_reduce(0, &b.targets, &scores.detach(), "amax");
+                .internal_scatter_reduce(0, &b.targets, &scores.detach(), "amax", true);
             let ex = (scores - max.index_select(0, &b.targets)).exp();
-            let total = Tensor::zeros([nodes], (Kind::Float, p.device())).index_add(
-                0,
-                &b.targets,
-                &ex,
-            );
+            let total =
+                Tensor::zeros([nodes], (Kind::Float, p.device())).index_add(0, &b.targets, &ex);
             let alpha = ex / total.index_select(0, &b.targets);
             let messages = (v.index_select(0, &b.sources) + e) * alpha.unsqueeze(-1);
-            let aggregated = Tensor::zeros([nodes, o], (Kind::Float, p.device())).index_add(
-                0,
-                &b.targets,
-                &messages,
-            );
+            let aggregated = Tensor::zeros([nodes, o], (Kind::Float, p.device()))
+                .index_add(0, &b.targets, &messages);
             let y = norm.forward_t(&(aggregated + skip), train);
             // LeakyReLU with slope < 1 is max(y, slope·y).
             x = y.maximum(&(&y * self.negative_slope));

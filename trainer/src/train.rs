@@ -6,8 +6,8 @@ use crate::split::{self, Split};
 use crate::weights;
 use crate::TrainError;
 use foresight_gnn::spec::{
-    EmbeddingSpec, FeatureSpec, ModelSpec, Parent, MODEL_FORMAT, MODEL_FORMAT_VERSION,
-    SPEC_FILE, WEIGHTS_FILE,
+    EmbeddingSpec, FeatureSpec, ModelSpec, Parent, MODEL_FORMAT, MODEL_FORMAT_VERSION, SPEC_FILE,
+    WEIGHTS_FILE,
 };
 use foresight_gnn::{
     Architecture, EmbeddingTable, EncodedGraph, Encoder, FeatureLayout, GraphBatch, Normaliser,
@@ -217,7 +217,12 @@ fn prepare(
             }
             let vocabulary = spec.vocabulary.clone();
             let normaliser = spec.normaliser.clone();
-            (vocabulary, Vec::new(), normaliser, Some((spec, file, dir.clone())))
+            (
+                vocabulary,
+                Vec::new(),
+                normaliser,
+                Some((spec, file, dir.clone())),
+            )
         }
         None => {
             let normaliser = Normaliser::fit(
@@ -333,7 +338,9 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
     let env_ids: Vec<&str> = data.examples.iter().map(|e| e.env_id.as_str()).collect();
     let split = split::by_environment(&env_ids, config.val_fraction, config.seed);
     if split.train.is_empty() {
-        return Err(TrainError::Config("no training records after the split".into()));
+        return Err(TrainError::Config(
+            "no training records after the split".into(),
+        ));
     }
     let table = EmbeddingTable::builtin();
     let mut prepared = prepare(config, &data, &split, &table)?;
@@ -364,17 +371,22 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
         source,
     })?;
     let metrics_path = config.out.join(METRICS_FILE);
-    let mut metrics_file = std::fs::File::create(&metrics_path).map_err(|source| TrainError::Io {
-        path: metrics_path.clone(),
-        source,
-    })?;
+    let mut metrics_file =
+        std::fs::File::create(&metrics_path).map_err(|source| TrainError::Io {
+            path: metrics_path.clone(),
+            source,
+        })?;
 
     let batches_per_epoch = split.train.len().div_ceil(config.batch_size) as u64;
     let total_steps = config.steps.unwrap_or(config.epochs * batches_per_epoch);
-    let labels = |idx: &[usize]| idx.iter().map(|&i| data.examples[i].label).collect::<Vec<_>>();
+    let labels = |idx: &[usize]| {
+        idx.iter()
+            .map(|&i| data.examples[i].label)
+            .collect::<Vec<_>>()
+    };
     let val_labels = labels(&split.val);
-    let val_mean = (!val_labels.is_empty())
-        .then(|| val_labels.iter().sum::<f64>() / val_labels.len() as f64);
+    let val_mean =
+        (!val_labels.is_empty()).then(|| val_labels.iter().sum::<f64>() / val_labels.len() as f64);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_ba7c);
     let mut optimiser = Adagrad::new(vs.trainable_variables());
     let bar = indicatif::ProgressBar::new(total_steps);

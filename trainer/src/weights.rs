@@ -6,8 +6,12 @@ use std::collections::BTreeMap;
 use tch::{nn, Tensor};
 
 fn values(t: &Tensor) -> Vec<f32> {
-    Vec::<f32>::try_from(&t.to(tch::Device::Cpu).to_kind(tch::Kind::Float).flatten(0, -1))
-        .expect("a float tensor converts")
+    Vec::<f32>::try_from(
+        &t.to(tch::Device::Cpu)
+            .to_kind(tch::Kind::Float)
+            .flatten(0, -1),
+    )
+    .expect("a float tensor converts")
 }
 
 /// The safetensors bytes of every variable named in `arch` plus the vocabulary embeddings
@@ -66,7 +70,9 @@ pub fn load_into(
             .unwrap_or_else(|| panic!("the network defines {name}"))
             .shallow_clone();
         let dims: Vec<i64> = shape.iter().map(|&d| d as i64).collect();
-        let src = Tensor::from_slice(&v).view(dims.as_slice()).to(var.device());
+        let src = Tensor::from_slice(&v)
+            .view(dims.as_slice())
+            .to(var.device());
         tch::no_grad(|| var.copy_(&src));
     }
     file.take(VOCABULARY_TENSOR, &[words, dim])

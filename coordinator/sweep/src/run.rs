@@ -320,3 +320,38 @@ pub fn default_worker_exe() -> PathBuf {
         .unwrap_or_default()
         .join("foresight-worker")
 }
+
+/// A whole sweep labelled on this thread, without worker processes or resume: the same jobs,
+/// records and files as [`run_sweep`] writes (for tests of downstream readers, and debugging).
+pub fn run_in_process(config: &SweepConfig, out: &Path) -> Result<Manifest, SweepError> {
+    let o = SweepOptions {
+        config: config.clone(),
+        out: out.to_path_buf(),
+        workers: 0,
+        partition: Partition { index: 0, count: 1 },
+        resume: false,
+        worker_exe: PathBuf::new(),
+        progress: false,
+    };
+    if out.join(MANIFEST_FILE).exists() {
+        return Err(SweepError::Usage(format!(
+            "{} already holds a sweep (manifest.json)",
+            out.display()
+        )));
+    }
+    let jobs = config.jobs();
+    let mut writer = ShardWriter::new(
+        out,
+        &shard_prefix(o.partition),
+        config.shard_records,
+        fresh_manifest(&o, jobs.len()),
+    )?;
+    let mut labeler = foresight_labeler::Labeler::new();
+    for (position, job) in jobs.iter().enumerate() {
+        let result = labeler.run(job);
+        writer.append(position as u32, job, result, 0)?;
+    }
+    writer.finish()?;
+    writer.save()?;
+    Ok(writer.manifest.clone())
+}

@@ -185,7 +185,14 @@ impl Estimator {
             if l == 0 {
                 // Project every word once: rows 0..emb of the fused matrix.
                 word_projections = bias.repeat(vocab);
-                matmul_into(vocab, emb, 4 * out, &embeddings, &fused, &mut word_projections);
+                matmul_into(
+                    vocab,
+                    emb,
+                    4 * out,
+                    &embeddings,
+                    &fused,
+                    &mut word_projections,
+                );
                 fused.drain(..emb * 4 * out);
             }
             layers.push(Layer {
@@ -285,8 +292,7 @@ impl Estimator {
             if l == 0 {
                 for (i, &name) in batch.names.iter().enumerate() {
                     let row = name as usize * w4;
-                    p[i * w4..(i + 1) * w4]
-                        .copy_from_slice(&self.word_projections[row..row + w4]);
+                    p[i * w4..(i + 1) * w4].copy_from_slice(&self.word_projections[row..row + w4]);
                 }
                 matmul_into(n, layer.input, w4, &batch.rest, &layer.weights, &mut p);
             } else {

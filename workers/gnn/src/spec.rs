@@ -272,7 +272,10 @@ impl ModelSpec {
             ));
         }
         if a.hidden.is_empty() || a.hidden.contains(&0) {
-            return Err(format!("hidden widths {:?} must be non-empty and positive", a.hidden));
+            return Err(format!(
+                "hidden widths {:?} must be non-empty and positive",
+                a.hidden
+            ));
         }
         let layout = &self.features.layout;
         if a.input_dim != layout.input_dim() {

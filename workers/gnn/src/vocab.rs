@@ -60,8 +60,11 @@ impl EmbeddingTable {
                 .cloned()
                 .ok_or_else(|| bad(format!("metadata has no {k:?}")))
         };
-        let names: Vec<String> = serde_json::from_str(&field("names")?)
-            .map_err(|e| bad(format!("metadata \"names\" is not a JSON list of strings: {e}")))?;
+        let names: Vec<String> = serde_json::from_str(&field("names")?).map_err(|e| {
+            bad(format!(
+                "metadata \"names\" is not a JSON list of strings: {e}"
+            ))
+        })?;
         let st = SafeTensors::deserialize(bytes).map_err(|e| bad(e.to_string()))?;
         let t = st
             .tensor(TABLE_TENSOR)

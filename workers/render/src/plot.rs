@@ -95,8 +95,7 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 impl Chart {
     /// The chart as PNG bytes.
     pub fn to_png(&self) -> Result<Vec<u8>, RenderError> {
-        let mut c = PngCanvas::new(WIDTH, HEIGHT)
-            .ok_or(RenderError::Size(WIDTH, HEIGHT))?;
+        let mut c = PngCanvas::new(WIDTH, HEIGHT).ok_or(RenderError::Size(WIDTH, HEIGHT))?;
         self.draw(&mut c);
         c.finish().map_err(RenderError::Encode)
     }
@@ -105,10 +104,11 @@ impl Chart {
     fn draw(&self, c: &mut dyn Canvas) {
         let pts = || self.series.iter().flat_map(|s| s.points.iter().copied());
         let fold = |f: fn(&(f64, f64)) -> f64| {
-            pts().filter(|p| p.0.is_finite() && p.1.is_finite()).fold(
-                (f64::INFINITY, f64::NEG_INFINITY),
-                |(lo, hi), p| (lo.min(f(&p)), hi.max(f(&p))),
-            )
+            pts()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(f(&p)), hi.max(f(&p)))
+                })
         };
         let (mut x0, mut x1) = padded(fold(|p| p.0).0, fold(|p| p.0).1);
         let (mut y0, mut y1) = padded(fold(|p| p.1).0, fold(|p| p.1).1);
@@ -126,13 +126,23 @@ impl Chart {
             let x = sx(t);
             c.polyline(&[(x, TOP), (x, TOP + ph)], grid, 1.0);
             let label = tick_label(t);
-            c.text((x - text_width(&label, 1) / 2.0, TOP + ph + 8.0), &label, 1, ink);
+            c.text(
+                (x - text_width(&label, 1) / 2.0, TOP + ph + 8.0),
+                &label,
+                1,
+                ink,
+            );
         }
         for t in ticks(y0, y1) {
             let y = sy(t);
             c.polyline(&[(LEFT, y), (LEFT + pw, y)], grid, 1.0);
             let label = tick_label(t);
-            c.text((LEFT - 8.0 - text_width(&label, 1), y - 4.0), &label, 1, ink);
+            c.text(
+                (LEFT - 8.0 - text_width(&label, 1), y - 4.0),
+                &label,
+                1,
+                ink,
+            );
         }
         c.polygon(
             &[
@@ -148,7 +158,10 @@ impl Chart {
         );
         let xl = &self.x_label;
         c.text(
-            (LEFT + pw / 2.0 - text_width(xl, 2) / 2.0, HEIGHT as f32 - 32.0),
+            (
+                LEFT + pw / 2.0 - text_width(xl, 2) / 2.0,
+                HEIGHT as f32 - 32.0,
+            ),
             xl,
             2,
             ink,
