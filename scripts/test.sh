@@ -10,6 +10,9 @@ fi
 # pyarrow and mcap: the end-to-end tests read every sweep output through them.
 FORESIGHT_PYTHON=$(bash scripts/setup-python.sh)
 export FORESIGHT_PYTHON
+# libtorch for the trainer crate (the only one that links it).
+LIBTORCH=$(bash scripts/setup-libtorch.sh)
+export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings
 cargo test --workspace

@@ -160,6 +160,9 @@ pub struct TrainReport {
     pub train_mean_label: f64,
     /// MAE of always predicting the mean training label, on validation (the baseline).
     pub val_mae_of_mean: Option<f64>,
+    /// The `--init` model's MAE on the same held-out records (native inference): what the
+    /// new model must beat to replace it.
+    pub parent_val_mae: Option<f64>,
     /// Training throughput, graphs per second (forward + backward + update).
     pub train_graphs_per_s: f64,
     /// Wall time of the optimisation loop, seconds.
@@ -462,7 +465,29 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
     let val_pred = predict(&net, &prepared, &vocabulary, &split.val, device);
     let train_mean_label = train_labels.iter().sum::<f64>() / train_labels.len() as f64;
     let val_mae = (!split.val.is_empty()).then(|| mae(&norm, &val_pred, &val_labels));
+    let parent_val_mae = match (&prepared.parent, split.val.is_empty()) {
+        (Some((_, _, dir)), false) => {
+            let parent = foresight_gnn::Estimator::load(dir)?;
+            let graphs: Vec<_> = split
+                .val
+                .iter()
+                .map(|&i| data.examples[i].graph.clone())
+                .collect();
+            let mut total = 0.0;
+            for (chunk, labels) in graphs.chunks(EVAL_BATCH).zip(val_labels.chunks(EVAL_BATCH)) {
+                let p = parent.predict(chunk)?;
+                total += p
+                    .iter()
+                    .zip(labels)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>();
+            }
+            Some(total / graphs.len() as f64)
+        }
+        _ => None,
+    };
     let report = TrainReport {
+        parent_val_mae,
         epochs: epoch,
         steps: step,
         train_records: split.train.len(),

@@ -227,7 +227,11 @@ fn the_same_seed_gives_the_same_model_and_a_warm_start_records_its_parent() {
     let mut warm = config(&child);
     warm.init = Some(a.path().to_path_buf());
     warm.hidden = None;
-    train(&warm).unwrap();
+    let report = train(&warm).unwrap();
+    let parent_mae = report
+        .parent_val_mae
+        .expect("the parent is scored on the same records");
+    assert!(parent_mae > 0.0 && report.val_mae.unwrap() > 0.0);
     let parent = ModelSpec::read(a.path()).unwrap();
     let spec = ModelSpec::read(&child).unwrap();
     let p = spec.parent.as_ref().unwrap();

@@ -103,6 +103,12 @@ pub struct SweepArgs {
     /// Continue the interrupted run in --out from its manifest.
     #[arg(long)]
     pub resume: bool,
+    /// Replace the configuration's `seed` (e.g. fresh data each night from one config).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Replace the configuration's `sweep_id`.
+    #[arg(long)]
+    pub sweep_id: Option<String>,
     /// Print the final manifest's summary as JSON.
     #[arg(long)]
     pub json: bool,

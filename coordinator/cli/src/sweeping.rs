@@ -20,10 +20,22 @@ fn shard_failure(e: ShardError) -> crate::commands::Failure {
 
 /// Runs `foresight sweep`.
 pub fn sweep(a: SweepArgs) -> Outcome {
-    let config = match &a.config {
+    let mut config = match &a.config {
         Some(path) => SweepConfig::read(path).map_err(|e| fail(ExitCode::BadInput, e))?,
         None => SweepConfig::embedded_default(),
     };
+    if let Some(seed) = a.seed {
+        config.seed = seed;
+    }
+    if let Some(id) = &a.sweep_id {
+        if id.is_empty() || id.contains(['/', '\\']) {
+            return Err(fail(
+                ExitCode::Usage,
+                anyhow!("--sweep-id {id:?}: give a non-empty name without slashes"),
+            ));
+        }
+        config.sweep_id = id.clone();
+    }
     let partition = match &a.partition {
         Some(p) => parse_partition(p).map_err(|e| fail(ExitCode::Usage, anyhow!(e)))?,
         None => Partition::WHOLE,

@@ -283,3 +283,140 @@ impl GraphBatch {
         (used, local)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foresight_schema::{Domain, Edge, Node};
+    use proptest::prelude::*;
+
+    fn graph(names: &[&str], edges: &[(u32, u32)]) -> SceneGraph {
+        SceneGraph {
+            schema_version: foresight_schema::SCHEMA_VERSION,
+            domain: Domain::Restaurant,
+            attribute_names: vec!["pickable".into(), "dirty".into()],
+            nodes: names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| Node {
+                    kind: NodeKind::ALL[i % 5],
+                    entity_id: format!("e{i}"),
+                    name: n.to_string(),
+                    position: [10.0 * i as f64, 5.0],
+                    attributes: (i % 4) as u32,
+                })
+                .collect(),
+            edges: edges
+                .iter()
+                .map(|&(s, t)| Edge {
+                    source: s,
+                    target: t,
+                    distance: 0.5,
+                })
+                .collect(),
+        }
+    }
+
+    fn encoder() -> Encoder {
+        let layout = FeatureLayout {
+            embedding_dim: 3,
+            attribute_names: vec!["pickable".into(), "dirty".into()],
+        };
+        let norm = Normaliser {
+            position_mean: [10.0, 5.0],
+            position_std: [10.0, 1.0],
+            label_mean: 100.0,
+            label_std: 50.0,
+        };
+        let vocab: Vec<String> = ["cup", "mug", "robot"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        Encoder::new(layout, norm, &vocab, "test")
+    }
+
+    #[test]
+    fn nodes_encode_kind_position_and_bits() {
+        let e = encoder()
+            .encode(&graph(&["mug", "cup", "robot", "cup"], &[(0, 1), (1, 0)]))
+            .unwrap();
+        assert_eq!(e.names, vec![1, 0, 2, 0]);
+        let r = encoder().layout().rest_dim();
+        assert_eq!(r, 5 + 2 + 2);
+        // Node 3: kind 3 (object), x = (30 − 10) / 10, y = 0, attribute bits 0b11.
+        assert_eq!(&e.rest[3 * r..4 * r], &[0., 0., 0., 1., 0., 2., 0., 1., 1.]);
+        assert_eq!(
+            (e.sources.clone(), e.targets.clone()),
+            (vec![0, 1], vec![1, 0])
+        );
+        let n = encoder().normaliser().clone();
+        assert_eq!(n.denormalise_label(n.normalise_label(175.0)), 175.0);
+    }
+
+    #[test]
+    fn bad_graphs_are_refused() {
+        let err = encoder()
+            .encode(&graph(&["mug", "teapot"], &[]))
+            .unwrap_err();
+        assert!(err.to_string().contains("teapot"), "{err}");
+        let err = encoder().encode(&graph(&["mug"], &[(0, 3)])).unwrap_err();
+        assert!(err.to_string().contains("outside"), "{err}");
+        let mut g = graph(&["mug"], &[]);
+        g.nodes[0].attributes = 0b100;
+        assert!(encoder().encode(&g).is_err());
+        g.attribute_names.pop();
+        assert!(encoder()
+            .encode(&g)
+            .unwrap_err()
+            .to_string()
+            .contains("attributes"));
+    }
+
+    #[test]
+    fn the_normaliser_fits_means_and_spreads() {
+        let g = graph(&["mug", "cup", "robot"], &[]);
+        let n = Normaliser::fit([(&g, 10.0), (&g, 30.0)].into_iter());
+        assert_eq!(n.label_mean, 20.0);
+        assert_eq!(n.label_std, 10.0);
+        assert_eq!(n.position_mean, [10.0, 5.0]);
+        assert_eq!(n.position_std[1], 1.0, "no spread in y: 1, not 0");
+    }
+
+    proptest! {
+        #[test]
+        fn collation_offsets_nodes_and_keeps_every_edge(
+            sizes in proptest::collection::vec((1usize..12, 0usize..20), 1..8),
+            seed in any::<u64>(),
+        ) {
+            let names = ["cup", "mug", "robot"];
+            let graphs: Vec<EncodedGraph> = sizes.iter().enumerate().map(|(gi, &(n, m))| {
+                let nodes: Vec<&str> = (0..n).map(|i| names[(i + gi + seed as usize) % 3]).collect();
+                let edges: Vec<(u32, u32)> = (0..m)
+                    .map(|k| (((k * 7 + gi) % n) as u32, ((k * 3 + 1) % n) as u32))
+                    .collect();
+                encoder().encode(&graph(&nodes, &edges)).unwrap()
+            }).collect();
+            let b = GraphBatch::collate(&graphs);
+            prop_assert_eq!(b.graphs, graphs.len());
+            prop_assert_eq!(b.nodes(), graphs.iter().map(|g| g.nodes()).sum::<usize>());
+            prop_assert_eq!(b.sources.len(), graphs.iter().map(|g| g.sources.len()).sum::<usize>());
+            let mut base = 0u32;
+            let mut e = 0usize;
+            for (gi, g) in graphs.iter().enumerate() {
+                prop_assert_eq!(b.node_counts[gi] as usize, g.nodes());
+                for k in 0..g.sources.len() {
+                    prop_assert_eq!(b.sources[e], g.sources[k] + base);
+                    prop_assert_eq!(b.targets[e], g.targets[k] + base);
+                    prop_assert_eq!(b.graph_of_node[b.sources[e] as usize] as usize, gi);
+                    e += 1;
+                }
+                base += g.nodes() as u32;
+            }
+            let (used, local) = b.local_vocabulary();
+            prop_assert!(used.windows(2).all(|w| w[0] < w[1]));
+            for (i, &l) in local.iter().enumerate() {
+                prop_assert_eq!(used[l as usize], b.names[i]);
+            }
+        }
+    }
+}
