@@ -2,8 +2,9 @@
 //! attributes added to keys and values, a root/skip projection), each followed by BatchNorm
 //! and LeakyReLU, then concat(mean pool, add pool) and a linear output.
 //!
-//! Variable names equal PyG's parameter names (`convs.0.lin_query.weight`, `norms.0.bias`,
-//! `lin.weight`, ...), which are also the tensor names of `model.safetensors`. The first
+//! Variable names follow PyG's parameter names (`norms.0.bias`, `lin.weight`, ...), except
+//! that each layer's four projections are one fused variable (`convs.{l}.lin_qkvs.*`), which
+//! `model.safetensors` stores as PyG's `lin_query`, `lin_key`, `lin_value`, `lin_skip`. The first
 //! layer projects each distinct vocabulary word of a batch once instead of once per node
 //! (the name embedding is a fixed input): the same function, fewer multiplications.
 use foresight_gnn::{Architecture, GraphBatch};
@@ -64,13 +65,14 @@ impl TensorBatch {
     }
 }
 
-/// One TransformerConv layer's parameters.
+/// One TransformerConv layer's parameters. The query, key, value and skip projections are
+/// one `[4·out, in]` matrix and one `[4·out]` bias (rows in that order): one matrix product
+/// and two optimiser tensors instead of four of each; [`crate::weights`] splits them into
+/// PyG's four `lin_*` tensors on export.
 struct Conv {
-    query: nn::Linear,
-    key: nn::Linear,
-    value: nn::Linear,
-    skip: nn::Linear,
-    edge: nn::Linear,
+    weight: Tensor,
+    bias: Tensor,
+    edge: Tensor,
     out: i64,
 }
 
@@ -80,8 +82,15 @@ pub struct Net {
     norms: Vec<nn::BatchNorm>,
     head: nn::Linear,
     embedding_dim: i64,
-    negative_slope: f64,
+    slope: Tensor,
 }
+
+/// Variable name of a layer's fused query/key/value/skip weight (`convs.{l}.` prefix).
+pub const FUSED_WEIGHT: &str = "lin_qkvs.weight";
+/// Variable name of a layer's fused bias.
+pub const FUSED_BIAS: &str = "lin_qkvs.bias";
+/// PyG's names of the four blocks of the fused projection, in row order.
+pub const FUSED_BLOCKS: [&str; 4] = ["lin_query", "lin_key", "lin_value", "lin_skip"];
 
 impl Net {
     /// A freshly initialised network in `vs` (PyTorch's default initialisations).
@@ -92,19 +101,22 @@ impl Net {
             let (i, o) = arch.layer_dims(l);
             let (i, o) = (i as i64, o as i64);
             let p = vs / "convs" / l;
-            let lin = |name: &str| nn::linear(&p / name, i, o, Default::default());
+            // PyTorch's Linear initialisation, U(±1/√in) for weights and biases.
+            let bound = 1.0 / (i as f64).sqrt();
+            let uniform = nn::Init::Uniform {
+                lo: -bound,
+                up: bound,
+            };
+            let edge_bound = 1.0 / (arch.edge_dim as f64).sqrt();
             convs.push(Conv {
-                query: lin("lin_query"),
-                key: lin("lin_key"),
-                value: lin("lin_value"),
-                skip: lin("lin_skip"),
-                edge: nn::linear(
-                    &p / "lin_edge",
-                    arch.edge_dim as i64,
-                    o,
-                    nn::LinearConfig {
-                        bias: false,
-                        ..Default::default()
+                weight: (&p / "lin_qkvs").var("weight", &[4 * o, i], uniform),
+                bias: (&p / "lin_qkvs").var("bias", &[4 * o], uniform),
+                edge: (&p / "lin_edge").var(
+                    "weight",
+                    &[o, arch.edge_dim as i64],
+                    nn::Init::Uniform {
+                        lo: -edge_bound,
+                        up: edge_bound,
                     },
                 ),
                 out: o,
@@ -125,7 +137,7 @@ impl Net {
             norms,
             head: nn::linear(vs / "lin", 2 * last, 1, Default::default()),
             embedding_dim: embedding_dim as i64,
-            negative_slope: arch.negative_slope,
+            slope: Tensor::from_slice(&[arch.negative_slope as f32]).to(vs.device()),
         }
     }
 
@@ -135,37 +147,31 @@ impl Net {
         let mut x = Tensor::new();
         for (l, (conv, norm)) in self.convs.iter().zip(&self.norms).enumerate() {
             let o = conv.out;
-            let weight = Tensor::cat(
-                &[&conv.query.ws, &conv.key.ws, &conv.value.ws, &conv.skip.ws],
-                0,
-            );
-            let bias = Tensor::cat(
-                &[
-                    conv.query.bs.as_ref().expect("bias"),
-                    conv.key.bs.as_ref().expect("bias"),
-                    conv.value.bs.as_ref().expect("bias"),
-                    conv.skip.bs.as_ref().expect("bias"),
-                ],
-                0,
-            );
+            let (weight, bias) = (&conv.weight, &conv.bias);
             let p = if l == 0 {
                 let e = self.embedding_dim;
                 let rest_dim = weight.size()[1] - e;
                 let words = b.words.matmul(&weight.narrow(1, 0, e).tr());
                 words.index_select(0, &b.word_of_node)
-                    + b.rest.linear(&weight.narrow(1, e, rest_dim), Some(&bias))
+                    + b.rest.linear(&weight.narrow(1, e, rest_dim), Some(bias))
             } else {
-                x.linear(&weight, Some(&bias))
+                x.linear(weight, Some(bias))
             };
             let q = p.narrow(1, 0, o);
-            let k = p.narrow(1, o, o);
-            let v = p.narrow(1, 2 * o, o);
             let skip = p.narrow(1, 3 * o, o);
-            let e = b.edge_attr.matmul(&conv.edge.ws.tr());
-            let keys = k.index_select(0, &b.sources) + &e;
-            let scores =
-                (q.index_select(0, &b.targets) * &keys).sum_dim_intlist(-1, false, Kind::Float)
-                    / (o as f64).sqrt();
+            // Keys and values of every edge's source in one gather. The edge term W_e·a of
+            // keys and values is applied through sums instead of an [edges, out] tensor:
+            // q·(k + W_e a) = q·k + a (q·W_e), and Σ α (v + W_e a) = Σ α v + (Σ α a) W_e.
+            let kv = p.narrow(1, o, 2 * o).index_select(0, &b.sources);
+            let q_t = q.index_select(0, &b.targets);
+            let attr = b.edge_attr.squeeze_dim(-1);
+            let q_edge = q
+                .matmul(&conv.edge)
+                .squeeze_dim(-1)
+                .index_select(0, &b.targets);
+            let scores = ((&q_t * kv.narrow(1, 0, o)).sum_dim_intlist(-1, false, Kind::Float)
+                + &attr * q_edge)
+                / (o as f64).sqrt();
             // Softmax over each target's incoming edges; the max is a constant for the
             // gradient (softmax is shift-invariant), so it is taken without one.
             let max = Tensor::full([nodes], f64::NEG_INFINITY, (Kind::Float, p.device()))
@@ -174,12 +180,19 @@ impl Net {
             let total =
                 Tensor::zeros([nodes], (Kind::Float, p.device())).index_add(0, &b.targets, &ex);
             let alpha = ex / total.index_select(0, &b.targets);
-            let messages = (v.index_select(0, &b.sources) + e) * alpha.unsqueeze(-1);
+            let messages = kv.narrow(1, o, o) * alpha.unsqueeze(-1);
             let aggregated = Tensor::zeros([nodes, o], (Kind::Float, p.device()))
                 .index_add(0, &b.targets, &messages);
-            let y = norm.forward_t(&(aggregated + skip), train);
-            // LeakyReLU with slope < 1 is max(y, slope·y).
-            x = y.maximum(&(&y * self.negative_slope));
+            let edge_weight = Tensor::zeros([nodes], (Kind::Float, p.device())).index_add(
+                0,
+                &b.targets,
+                &(alpha * attr),
+            );
+            let aggregated = aggregated + edge_weight.unsqueeze(-1).matmul(&conv.edge.tr());
+            // LeakyReLU as PReLU with a fixed slope: one op with a cheap backward.
+            x = norm
+                .forward_t(&(aggregated + skip), train)
+                .prelu(&self.slope);
         }
         let width = x.size()[1];
         let sums = Tensor::zeros([b.graphs, width], (Kind::Float, x.device())).index_add(

@@ -1,9 +1,34 @@
 //! Moving weights between a tch `VarStore` and `model.safetensors`.
+use crate::net::{FUSED_BIAS, FUSED_BLOCKS, FUSED_WEIGHT};
 use foresight_gnn::spec::VOCABULARY_TENSOR;
 use foresight_gnn::{Architecture, GnnError, WeightFile};
 use safetensors::tensor::{Dtype, TensorView};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use tch::{nn, Tensor};
+
+/// The variable (or the view of a fused one) holding the exported tensor `name`.
+fn variable(vars: &HashMap<String, Tensor>, name: &str) -> Tensor {
+    let get = |n: &str| {
+        vars.get(n)
+            .unwrap_or_else(|| panic!("the network defines {n}"))
+            .shallow_clone()
+    };
+    // `convs.{l}.lin_query.weight` → block 0 of `convs.{l}.lin_qkvs.weight`, etc.
+    let parts: Vec<&str> = name.split('.').collect();
+    if let [convs, l, lin, kind] = parts[..] {
+        if let Some(block) = FUSED_BLOCKS.iter().position(|b| *b == lin) {
+            let fused_name = if kind == "weight" {
+                FUSED_WEIGHT
+            } else {
+                FUSED_BIAS
+            };
+            let fused = get(&format!("{convs}.{l}.{fused_name}"));
+            let rows = fused.size()[0] / 4;
+            return fused.narrow(0, block as i64 * rows, rows);
+        }
+    }
+    get(name)
+}
 
 fn values(t: &Tensor) -> Vec<f32> {
     Vec::<f32>::try_from(
@@ -26,12 +51,10 @@ pub fn serialize(
     let vars = vs.variables();
     let mut data: BTreeMap<String, (Vec<usize>, Vec<u8>)> = BTreeMap::new();
     for (name, shape) in arch.tensor_shapes() {
-        let t = vars
-            .get(&name)
-            .unwrap_or_else(|| panic!("the network defines {name}"));
+        let t = variable(&vars, &name);
         let got: Vec<usize> = t.size().iter().map(|&d| d as usize).collect();
         assert_eq!(got, shape, "{name}");
-        let bytes = values(t).iter().flat_map(|v| v.to_le_bytes()).collect();
+        let bytes = values(&t).iter().flat_map(|v| v.to_le_bytes()).collect();
         data.insert(name, (shape, bytes));
     }
     data.insert(
@@ -65,10 +88,7 @@ pub fn load_into(
     let vars = vs.variables();
     for (name, shape) in arch.tensor_shapes() {
         let v = file.take(&name, &shape)?;
-        let mut var = vars
-            .get(&name)
-            .unwrap_or_else(|| panic!("the network defines {name}"))
-            .shallow_clone();
+        let mut var = variable(&vars, &name);
         let dims: Vec<i64> = shape.iter().map(|&d| d as i64).collect();
         let src = Tensor::from_slice(&v)
             .view(dims.as_slice())
