@@ -2,7 +2,7 @@
 # GNN throughput, ours vs PyTorch Geometric, same graphs, same architecture, same threads.
 #   scripts/bench-gnn.sh [REPS]     (default 3; medians of REPS runs, the two alternating)
 # Ours: tch training (Adagrad, batch 8; the first layer projects each vocabulary word once),
-# tch and native (no libtorch) inference. PyG: TransformerConv + BatchNorm + LeakyReLU,
+# tch and native (no libtorch; the batch split over THREADS threads) inference. PyG: TransformerConv + BatchNorm + LeakyReLU,
 # mean+add pool, Adagrad, batch 8 via its DataLoader. Graphs: real scene graphs of generated
 # 12-14-room homes and default restaurants, features exported once and read by both.
 set -euo pipefail
@@ -12,8 +12,9 @@ threads=${THREADS:-2}
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 py=$(bash scripts/setup-pyg.sh)
-cargo build --release --quiet -p foresight-trainer --example bench_gnn
-ours=target/release/examples/bench_gnn
+# quick-release = release without LTO (the hot code is libtorch's and the native kernels).
+cargo build --profile quick-release --quiet -p foresight-trainer --example bench_gnn
+ours=target/quick-release/examples/bench_gnn
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 printf '%-11s %-14s %6s %9s %9s %7s %9s %9s %9s %7s %8s %8s %7s\n' domain hidden nodes \

@@ -229,12 +229,14 @@ fn main() {
         created_by: "bench_gnn".into(),
     };
     spec.write(dir.path()).unwrap();
-    let est = Estimator::load(dir.path()).unwrap();
+    let mut est = Estimator::load(dir.path()).unwrap();
+    est.set_threads(threads as usize);
     let mut rounds = Vec::new();
     for _ in 0..5 {
         let t = Instant::now();
         for b in &batches {
-            let _ = est.forward(&GraphBatch::collate(b.iter().map(|&i| &encoded[i])));
+            let graphs: Vec<EncodedGraph> = b.iter().map(|&i| encoded[i].clone()).collect();
+            let _ = est.forward_graphs(&graphs);
         }
         rounds.push(count as f64 / t.elapsed().as_secs_f64());
     }

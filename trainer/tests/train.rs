@@ -189,6 +189,10 @@ fn training_writes_a_model_the_native_estimator_reproduces() {
             "graph {i}: native {a}, tch {b}"
         );
     }
+    // Split across threads, the same outputs.
+    let mut threaded = Estimator::load(out.path()).unwrap();
+    threaded.set_threads(3);
+    assert_eq!(threaded.forward_graphs(&encoded), native);
     // One graph at a time equals the batch.
     for (i, g) in encoded.iter().enumerate().step_by(7) {
         let single = est.forward(&GraphBatch::collate([g]))[0];

@@ -44,6 +44,7 @@ pub struct Estimator {
     head_bias: f32,
     negative_slope: f32,
     dir: PathBuf,
+    threads: usize,
 }
 
 /// The tensors of a weights file by name, checked against the expected shapes.
@@ -230,6 +231,7 @@ impl Estimator {
             head,
             head_bias,
             dir: dir.to_path_buf(),
+            threads: 1,
         })
     }
 
@@ -257,13 +259,37 @@ impl Estimator {
         Ok(self.predict_encoded(&encoded))
     }
 
+    /// Uses up to `threads` threads per call (default 1: workers are processes already, one
+    /// per core); the graphs of a call are split between them.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+    }
+
     /// Estimated V_AP (cost units) of already encoded graphs.
     pub fn predict_encoded(&self, graphs: &[EncodedGraph]) -> Vec<f64> {
-        let batch = GraphBatch::collate(graphs);
-        self.forward(&batch)
+        self.forward_graphs(graphs)
             .into_iter()
             .map(|y| self.spec.normaliser.denormalise_label(y))
             .collect()
+    }
+
+    /// Raw outputs of encoded graphs, split into one batch per thread.
+    pub fn forward_graphs(&self, graphs: &[EncodedGraph]) -> Vec<f32> {
+        let threads = self.threads.min(graphs.len()).max(1);
+        if threads == 1 {
+            return self.forward(&GraphBatch::collate(graphs));
+        }
+        let chunk = graphs.len().div_ceil(threads);
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = graphs
+                .chunks(chunk)
+                .map(|part| scope.spawn(move || self.forward(&GraphBatch::collate(part))))
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("a forward pass does not panic"))
+                .collect()
+        })
     }
 
     /// The network's raw (normalised) outputs for a batch, one per graph.
