@@ -240,6 +240,20 @@ pub fn generic_name(t: &str) -> String {
     out
 }
 
+/// Room types of generated homes and of ProcTHOR houses.
+pub const HOME_ROOM_TYPES: [&str; 4] = ["Kitchen", "LivingRoom", "Bedroom", "Bathroom"];
+
+/// Every type name the home domain knows (ALFRED's, ProcTHOR's receptacles and the few
+/// others the importer recognises), in the catalog's order.
+pub fn all_home_types() -> Vec<&'static str> {
+    home_catalog()
+        .known_types
+        .iter()
+        .map(String::as_str)
+        .chain(KNOWN_OTHER.iter().copied())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -298,18 +312,4 @@ mod tests {
         assert!(c.compatible("Apple", "CounterTop"));
         assert!(!c.compatible("Pillow", "Toilet"));
     }
-}
-
-/// Room types of generated homes and of ProcTHOR houses.
-pub const HOME_ROOM_TYPES: [&str; 4] = ["Kitchen", "LivingRoom", "Bedroom", "Bathroom"];
-
-/// Every type name the home domain knows (ALFRED's, ProcTHOR's receptacles and the few
-/// others the importer recognises), in the catalog's order.
-pub fn all_home_types() -> Vec<&'static str> {
-    home_catalog()
-        .known_types
-        .iter()
-        .map(String::as_str)
-        .chain(KNOWN_OTHER.iter().copied())
-        .collect()
 }

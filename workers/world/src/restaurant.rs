@@ -686,6 +686,26 @@ fn items(containers: &[ContainerDraft], settings: RestaurantSettings) -> Vec<Mov
     out
 }
 
+/// Every category a restaurant can contain: the kitchen's containers, the serving table and
+/// all movable categories (with every extra); the scene-graph vocabulary is built from these.
+pub fn all_categories() -> Vec<&'static str> {
+    KITCHEN
+        .iter()
+        .map(|(c, _)| *c)
+        .chain(std::iter::once("servingtable"))
+        .chain(
+            BASE_ITEMS
+                .iter()
+                .chain(std::iter::once(&APPLE))
+                .chain(EXTRA_ITEMS.iter())
+                .map(|k| k.category),
+        )
+        .collect()
+}
+
+/// The room types of a restaurant.
+pub const ROOM_TYPES: [&str; 2] = ["Kitchen", "ServingRoom"];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -724,23 +744,3 @@ mod tests {
         assert!(generate(1, s, LayoutSource::Procedural).is_err());
     }
 }
-
-/// Every category a restaurant can contain: the kitchen's containers, the serving table and
-/// all movable categories (with every extra); the scene-graph vocabulary is built from these.
-pub fn all_categories() -> Vec<&'static str> {
-    KITCHEN
-        .iter()
-        .map(|(c, _)| *c)
-        .chain(std::iter::once("servingtable"))
-        .chain(
-            BASE_ITEMS
-                .iter()
-                .chain(std::iter::once(&APPLE))
-                .chain(EXTRA_ITEMS.iter())
-                .map(|k| k.category),
-        )
-        .collect()
-}
-
-/// The room types of a restaurant.
-pub const ROOM_TYPES: [&str; 2] = ["Kitchen", "ServingRoom"];
