@@ -13,7 +13,7 @@ if ! [ -f "$site/torch/lib/libtorch_cpu.so" ] || ! "$venv/bin/python" -c \
   "$venv/bin/pip" install --quiet --disable-pip-version-check --no-deps \
     torch==2.13.0 nvidia-cuda-runtime==13.0.96 nvidia-cuda-cupti==13.0.85 >&2
   # torch imports these pure-Python dependencies (the Python side is used by bench-gnn.sh).
-  "$venv/bin/pip" install --quiet --disable-pip-version-check \
+  "$venv/bin/pip" install --quiet --disable-pip-version-check --no-warn-conflicts \
     numpy filelock typing-extensions sympy networkx jinja2 fsspec >&2
 fi
 echo "$site/torch"

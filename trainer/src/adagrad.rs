@@ -2,9 +2,13 @@
 use tch::Tensor;
 
 /// Adagrad over a fixed set of parameters: `sum += g²; p -= lr · g / (√sum + eps)`.
+///
+/// The accumulators of all parameters are one flat tensor and the update is computed on the
+/// concatenated gradients: a handful of ops per step instead of five per parameter (the
+/// step is op-bound: the parameters are small).
 pub struct Adagrad {
     params: Vec<Tensor>,
-    sums: Vec<Tensor>,
+    sum: Tensor,
     eps: f64,
 }
 
@@ -14,10 +18,15 @@ impl Adagrad {
 
     /// An optimiser over `params` with zero initial accumulators.
     pub fn new(params: Vec<Tensor>) -> Self {
-        let sums = params.iter().map(Tensor::zeros_like).collect();
+        let total: i64 = params.iter().map(Tensor::numel).sum::<usize>() as i64;
+        let (kind, device) = params
+            .first()
+            .map_or((tch::Kind::Float, tch::Device::Cpu), |p| {
+                (p.kind(), p.device())
+            });
         Adagrad {
+            sum: Tensor::zeros([total], (kind, device)),
             params,
-            sums,
             eps: Self::EPS,
         }
     }
@@ -29,17 +38,29 @@ impl Adagrad {
         }
     }
 
-    /// One update with learning rate `lr`.
+    /// One update with learning rate `lr` (a parameter without a gradient counts as 0).
     pub fn step(&mut self, lr: f64) {
         tch::no_grad(|| {
-            for (p, sum) in self.params.iter_mut().zip(self.sums.iter_mut()) {
-                let g = p.grad();
-                if !g.defined() {
-                    continue;
-                }
-                let _ = sum.addcmul_(&g, &g);
-                let std = sum.sqrt() + self.eps;
-                let _ = p.addcdiv_(&(&g * -lr), &std);
+            let grads: Vec<Tensor> = self
+                .params
+                .iter()
+                .map(|p| {
+                    let g = p.grad();
+                    if g.defined() {
+                        g.reshape([-1])
+                    } else {
+                        p.zeros_like().reshape([-1])
+                    }
+                })
+                .collect();
+            let g = Tensor::cat(&grads, 0);
+            let _ = self.sum.addcmul_(&g, &g);
+            let update = g * -lr / (self.sum.sqrt() + self.eps);
+            let mut offset = 0;
+            for p in self.params.iter_mut() {
+                let n = p.numel() as i64;
+                let _ = p.g_add_(&update.narrow(0, offset, n).view_as(p));
+                offset += n;
             }
         });
     }

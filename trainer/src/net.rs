@@ -25,6 +25,8 @@ pub struct TensorBatch {
     pub targets: Tensor,
     /// Edge attributes, `[edges, 1]`.
     pub edge_attr: Tensor,
+    /// Edge attributes next to a column of ones, `[edges, 2]`.
+    pub edge_attr_one: Tensor,
     /// Per node, its graph.
     pub graph_of_node: Tensor,
     /// Per graph, its node count (as floats, for the mean pool).
@@ -40,7 +42,12 @@ impl TensorBatch {
         let idx = |v: &[u32]| {
             Tensor::from_slice(&v.iter().map(|&x| x as i64).collect::<Vec<_>>()).to_device(device)
         };
+        let edge_attr = Tensor::from_slice(&batch.edge_attr)
+            .view([batch.edge_attr.len() as i64, 1])
+            .to_device(device);
+        let edge_attr_one = Tensor::cat(&[&edge_attr, &edge_attr.ones_like()], 1);
         TensorBatch {
+            edge_attr_one,
             words: vocabulary.index_select(0, &idx(&used)),
             word_of_node: idx(&local),
             rest: Tensor::from_slice(&batch.rest)
@@ -48,9 +55,7 @@ impl TensorBatch {
                 .to_device(device),
             sources: idx(&batch.sources),
             targets: idx(&batch.targets),
-            edge_attr: Tensor::from_slice(&batch.edge_attr)
-                .view([batch.edge_attr.len() as i64, 1])
-                .to_device(device),
+            edge_attr,
             graph_of_node: idx(&batch.graph_of_node),
             node_counts: Tensor::from_slice(
                 &batch
@@ -177,18 +182,15 @@ impl Net {
             let max = Tensor::full([nodes], f64::NEG_INFINITY, (Kind::Float, p.device()))
                 .internal_scatter_reduce(0, &b.targets, &scores.detach(), "amax", true);
             let ex = (scores - max.index_select(0, &b.targets)).exp();
-            let total =
-                Tensor::zeros([nodes], (Kind::Float, p.device())).index_add(0, &b.targets, &ex);
-            let alpha = ex / total.index_select(0, &b.targets);
-            let messages = kv.narrow(1, o, o) * alpha.unsqueeze(-1);
-            let aggregated = Tensor::zeros([nodes, o], (Kind::Float, p.device()))
-                .index_add(0, &b.targets, &messages);
-            let edge_weight = Tensor::zeros([nodes], (Kind::Float, p.device())).index_add(
-                0,
-                &b.targets,
-                &(alpha * attr),
-            );
-            let aggregated = aggregated + edge_weight.unsqueeze(-1).matmul(&conv.edge.tr());
+            // One scatter gives each target Σ e·v, Σ e·a and Σ e (e = the edge's exp score);
+            // dividing by Σ e afterwards is the softmax (targets without edges get 0).
+            let weighted = Tensor::cat(&[kv.narrow(1, o, o), b.edge_attr_one.shallow_clone()], 1)
+                * ex.unsqueeze(-1);
+            let sums = Tensor::zeros([nodes, o + 2], (Kind::Float, p.device()))
+                .index_add(0, &b.targets, &weighted);
+            let total = sums.narrow(1, o + 1, 1).clamp_min(f32::MIN_POSITIVE as f64);
+            let mean = sums.narrow(1, 0, o + 1) / total;
+            let aggregated = mean.narrow(1, 0, o) + mean.narrow(1, o, 1).matmul(&conv.edge.tr());
             // LeakyReLU as PReLU with a fixed slope: one op with a cheap backward.
             x = norm
                 .forward_t(&(aggregated + skip), train)
