@@ -80,6 +80,87 @@ impl EnvPlanner {
         Ok(self.task.goal(&condition)?)
     }
 
+    /// The atom of a fluent fact, if grounding produced it (names are environment ids).
+    fn fact_atom(&mut self, predicate: &str, ids: &[&str]) -> Option<crate::ground::AtomId> {
+        let args: Option<Vec<u32>> = ids
+            .iter()
+            .map(|id| {
+                let name = self.names.name(id);
+                self.object_index.get(&name).copied()
+            })
+            .collect();
+        self.task.atom_id(predicate, &args?)
+    }
+
+    /// The world state a grounded state stands for: the inverse of [`EnvPlanner::state`]
+    /// (derived facts such as home container loads are recomputed from the placements).
+    pub fn decode(&mut self, env: &Environment, bits: &[u64]) -> State {
+        use foresight_schema::{Contents, Location, ObjectLocation, ObjectState};
+        let on = |atom: Option<crate::ground::AtomId>| {
+            atom.is_some_and(|a| (a as usize) < bits.len() * 64 && crate::ground::test(bits, a))
+        };
+        let mut robot = Location::Start;
+        for (ci, c) in env.containers.iter().enumerate() {
+            if on(self.fact_atom("robot-at", &[&c.id])) {
+                robot = Location::Container(ci);
+            }
+        }
+        let mut holding = None;
+        let mut objects = Vec::with_capacity(env.objects.len());
+        for (oi, o) in env.objects.iter().enumerate() {
+            if on(self.fact_atom("holding", &[&o.id])) {
+                holding = Some(oi);
+            }
+            let mut location = ObjectLocation::Held;
+            for (ci, c) in env.containers.iter().enumerate() {
+                if on(self.fact_atom("at", &[&o.id, &c.id])) {
+                    location = ObjectLocation::In(ci);
+                }
+            }
+            let dirty = on(self.fact_atom("dirty", &[&o.id]));
+            let mut filled_with = None;
+            for x in [
+                Contents::Water,
+                Contents::Coffee,
+                Contents::Fruit,
+                Contents::Spread,
+            ] {
+                if on(self.fact_atom("filled", &[&o.id, x.as_str()])) {
+                    filled_with = Some(x);
+                }
+            }
+            objects.push(ObjectState {
+                location,
+                dirty,
+                filled_with,
+            });
+        }
+        State {
+            schema_version: foresight_schema::SCHEMA_VERSION,
+            env_id: env.id.clone(),
+            objects,
+            robot,
+            holding,
+        }
+    }
+
+    /// The grounded state after applying `plan` (operator indices) to `bits`, unchecked:
+    /// plans come from the search, which checked every precondition.
+    pub fn apply(&self, bits: &[u64], plan: &[u32]) -> Bits {
+        let mut s = bits.to_vec();
+        self.task.fit(&mut s);
+        for &o in plan {
+            let op = &self.task.operators[o as usize];
+            for &d in &op.del {
+                crate::ground::clear(&mut s, d);
+            }
+            for &a in &op.add {
+                set(&mut s, a);
+            }
+        }
+        s
+    }
+
     /// Plans `goal` from `state`.
     pub fn solve(
         &mut self,
