@@ -80,7 +80,12 @@ impl EnvPlanner {
         Ok(self.task.goal(&condition)?)
     }
 
-    /// The atom of a fluent fact, if grounding produced it (names are environment ids).
+    /// The atom of a fluent fact such as `robot-at` of a location id, if grounding produced
+    /// it (arguments are environment ids).
+    pub fn fact_atom_of(&mut self, predicate: &str, ids: &[&str]) -> Option<crate::ground::AtomId> {
+        self.fact_atom(predicate, ids)
+    }
+
     fn fact_atom(&mut self, predicate: &str, ids: &[&str]) -> Option<crate::ground::AtomId> {
         let args: Option<Vec<u32>> = ids
             .iter()

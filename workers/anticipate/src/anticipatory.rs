@@ -1,0 +1,332 @@
+//! Anticipatory planning (the paper's Algorithm 1): plan the task myopically, then try
+//! augmented tasks τ ∪ p_add — placements of objects found near the robot's path (focused
+//! sampling) and the authors' task-type-specific restaurant candidates — keeping the plan
+//! that minimises plan cost + V̂_AP(end state). Candidates are filtered by scoring their
+//! perturbed end states, all in one batched estimator call; the ends of the plans of the
+//! survivors are scored in a second batched call.
+use crate::estimate::CostEstimator;
+use crate::planning::{Plan, PlanError, Planning};
+use foresight_schema::{Atom, Contents, Environment, Goal, ObjectLocation, State, TaskType};
+use rand::seq::{IndexedRandom, SliceRandom};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeSet;
+
+/// Knobs of the anticipatory search (defaults as reference.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnticipatorySettings {
+    /// Augmented tasks sampled by focused sampling per task.
+    pub samples: usize,
+    /// Half-width of the band around the robot's path, in grid cells.
+    pub band_cells: f64,
+    /// Most task-type-specific candidates per task (restaurant).
+    pub max_task_specific: usize,
+    /// Most placements one sampled augmentation adds.
+    pub max_added: usize,
+    /// Search time allowed for each augmented task (a candidate that needs more is dropped).
+    pub candidate_time_limit: std::time::Duration,
+    /// Seed of the sampling.
+    pub seed: u64,
+}
+
+impl Default for AnticipatorySettings {
+    fn default() -> Self {
+        AnticipatorySettings {
+            samples: 200,
+            band_cells: 25.0,
+            max_task_specific: 50,
+            max_added: 2,
+            candidate_time_limit: std::time::Duration::from_secs(2),
+            seed: 0,
+        }
+    }
+}
+
+/// One added predicate of an augmented task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Addition {
+    /// Object (index) at container (index).
+    At(usize, usize),
+    /// Object (index) holds water.
+    Water(usize),
+}
+
+/// What the anticipatory planner chose.
+#[derive(Debug, Clone)]
+pub struct Decision {
+    /// The chosen plan (the myopic one when no candidate beats it).
+    pub plan: Plan,
+    /// The myopic plan's cost.
+    pub myopic_cost: u64,
+    /// V̂ of the chosen plan's end state.
+    pub end_estimate: f64,
+    /// V̂ of the myopic end state.
+    pub myopic_estimate: f64,
+    /// The added predicates of the chosen plan (empty: myopic).
+    pub added: Vec<Addition>,
+    /// Candidate augmentations generated (distinct).
+    pub candidates: usize,
+    /// Candidates that passed the filter and were planned.
+    pub planned: usize,
+}
+
+/// Object ids a goal names (variables excluded).
+pub fn goal_objects(goal: &Goal, out: &mut BTreeSet<String>) {
+    let mut add = |o: &String| {
+        if !o.starts_with('?') {
+            out.insert(o.clone());
+        }
+    };
+    match goal {
+        Goal::Atom(a) => match a {
+            Atom::At { object, .. }
+            | Atom::Holding { object }
+            | Atom::Dirty { object }
+            | Atom::FilledWith { object, .. } => add(object),
+            Atom::HandFree | Atom::RobotAt { .. } => {}
+        },
+        Goal::Not(g) => goal_objects(g, out),
+        Goal::And(gs) | Goal::Or(gs) => gs.iter().for_each(|g| goal_objects(g, out)),
+        Goal::Exists { body, .. } | Goal::Forall { body, .. } => goal_objects(body, out),
+    }
+}
+
+/// `state` with `added` applied directly (no plan): the perturbed state of the filter.
+/// `None` when a placement would exceed a container's capacity.
+pub fn perturb(env: &Environment, state: &State, added: &[Addition]) -> Option<State> {
+    let mut s = state.clone();
+    for a in added {
+        match *a {
+            Addition::At(o, c) => {
+                if s.holding == Some(o) {
+                    s.holding = None;
+                }
+                s.objects[o].location = ObjectLocation::In(c);
+                if let Some(cap) = env.containers[c].capacity {
+                    if s.load_of(c) > cap as usize {
+                        return None;
+                    }
+                }
+            }
+            Addition::Water(o) => s.objects[o].filled_with = Some(Contents::Water),
+        }
+    }
+    Some(s)
+}
+
+/// The goal of `task_goal` with `added` conjoined.
+pub fn augmented_goal(env: &Environment, task_goal: &Goal, added: &[Addition]) -> Goal {
+    let mut parts = vec![task_goal.clone()];
+    for a in added {
+        parts.push(Goal::Atom(match *a {
+            Addition::At(o, c) => Atom::At {
+                object: env.objects[o].id.clone(),
+                container: env.containers[c].id.clone(),
+            },
+            Addition::Water(o) => Atom::FilledWith {
+                object: env.objects[o].id.clone(),
+                contents: Contents::Water,
+            },
+        }));
+    }
+    Goal::And(parts)
+}
+
+/// Containers whose access pose lies within `band_cells` of the robot's grid path.
+fn band_containers(
+    env: &Environment,
+    route: &[foresight_schema::Location],
+    band_cells: f64,
+) -> Vec<usize> {
+    let Ok(grid) = foresight_world::grid::environment_grid(env) else {
+        return Vec::new();
+    };
+    let path = if route.len() >= 2 {
+        foresight_world::grid::path_through(env, &grid, route).unwrap_or_default()
+    } else {
+        route.iter().map(|&l| env.location_position(l)).collect()
+    };
+    let radius = band_cells * env.grid.cell_size;
+    (0..env.containers.len())
+        .filter(|&c| {
+            let p = env.containers[c].access_pose;
+            path.iter()
+                .any(|q| ((p.x - q.x).powi(2) + (p.y - q.y).powi(2)).sqrt() <= radius)
+        })
+        .collect()
+}
+
+/// Candidate augmentations of task `index` whose myopic plan is `myopic` (from `state`).
+pub fn candidates(
+    env: &Environment,
+    index: usize,
+    state: &State,
+    myopic: &Plan,
+    settings: &AnticipatorySettings,
+) -> Vec<Vec<Addition>> {
+    let task = &env.tasks.tasks[index].task;
+    let mut own = BTreeSet::new();
+    goal_objects(&task.goal, &mut own);
+    let end = &myopic.end;
+    let band = band_containers(env, &myopic.route, settings.band_cells);
+    let near: Vec<usize> = (0..env.objects.len())
+        .filter(|&o| !own.contains(&env.objects[o].id))
+        .filter(|&o| matches!(end.objects[o].location, ObjectLocation::In(c) if band.contains(&c)))
+        .collect();
+    let predicates: Vec<(usize, usize)> = near
+        .iter()
+        .flat_map(|&o| {
+            let here = end.objects[o].location;
+            env.objects[o]
+                .allowed_containers
+                .iter()
+                .filter(move |&&c| here != ObjectLocation::In(c))
+                .map(move |&c| (o, c))
+        })
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(
+        settings.seed ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+    );
+    let mut out: BTreeSet<Vec<Addition>> = BTreeSet::new();
+    if !predicates.is_empty() {
+        for _ in 0..settings.samples {
+            let k = rng.random_range(1..=settings.max_added.max(1));
+            let mut pick: Vec<Addition> = Vec::new();
+            for _ in 0..k {
+                let &(o, c) = predicates.choose(&mut rng).expect("non-empty");
+                if !pick
+                    .iter()
+                    .any(|a| matches!(a, Addition::At(x, _) if *x == o))
+                {
+                    pick.push(Addition::At(o, c));
+                }
+            }
+            pick.sort();
+            out.insert(pick);
+        }
+    }
+    // The authors' hand-built restaurant candidates.
+    let mut specific: Vec<Vec<Addition>> = Vec::new();
+    match env.tasks.tasks[index].task.task_type {
+        TaskType::ServeWater | TaskType::ServeCoffee => {
+            for (o, obj) in env.objects.iter().enumerate() {
+                if obj.attributes.jar && !own.contains(&obj.id) {
+                    for &c in &obj.allowed_containers {
+                        specific.push(vec![Addition::At(o, c), Addition::Water(o)]);
+                    }
+                }
+            }
+        }
+        TaskType::ClearSurface => {
+            let surface = task
+                .id
+                .strip_prefix("clear/")
+                .and_then(|c| env.container_index(c));
+            if let Some(x) = surface {
+                let on: Vec<usize> = (0..env.objects.len())
+                    .filter(|&o| state.objects[o].location == ObjectLocation::In(x))
+                    .collect();
+                for _ in 0..settings.max_task_specific {
+                    let mut pick = Vec::new();
+                    for &o in &on {
+                        let others: Vec<usize> = env.objects[o]
+                            .allowed_containers
+                            .iter()
+                            .copied()
+                            .filter(|&c| c != x)
+                            .collect();
+                        if let Some(&c) = others.choose(&mut rng) {
+                            pick.push(Addition::At(o, c));
+                        }
+                    }
+                    if !pick.is_empty() {
+                        pick.sort();
+                        specific.push(pick);
+                    }
+                }
+            }
+        }
+        _ => {}
+    }
+    specific.sort();
+    specific.dedup();
+    specific.shuffle(&mut rng);
+    out.extend(specific.into_iter().take(settings.max_task_specific));
+    out.into_iter().collect()
+}
+
+/// Plans task `index` from `state` anticipatorily with `estimator`.
+pub fn plan(
+    planning: &mut Planning,
+    estimator: &mut dyn CostEstimator,
+    state: &State,
+    index: usize,
+    settings: &AnticipatorySettings,
+) -> Result<Decision, PlanError> {
+    let myopic = planning.plan_task(state, index)?;
+    let cands = candidates(&planning.env, index, state, &myopic, settings);
+    let perturbed: Vec<(usize, State)> = cands
+        .iter()
+        .enumerate()
+        .filter_map(|(i, add)| perturb(&planning.env, &myopic.end, add).map(|s| (i, s)))
+        .collect();
+    let mut batch = vec![myopic.end.clone()];
+    batch.extend(perturbed.iter().map(|(_, s)| s.clone()));
+    let scores = estimator.estimate(planning, &batch)?;
+    let myopic_estimate = scores[0];
+    let survivors: Vec<usize> = perturbed
+        .iter()
+        .zip(&scores[1..])
+        .filter(|(_, &v)| v < myopic_estimate)
+        .map(|((i, _), _)| *i)
+        .collect();
+    let task_goal = planning.env.tasks.tasks[index].task.goal.clone();
+    let task_id = planning.env.tasks.tasks[index].task.id.clone();
+    let mut plans = Vec::new();
+    for &i in &survivors {
+        let goal = augmented_goal(&planning.env, &task_goal, &cands[i]);
+        match planning.plan_goal_within(state, &goal, &task_id, settings.candidate_time_limit) {
+            Ok(p) => plans.push((i, p)),
+            // An augmentation may be unreachable or too hard: it is just not a candidate.
+            Err(PlanError::Unsolvable { .. } | PlanError::Limit { .. }) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    let ends: Vec<State> = plans.iter().map(|(_, p)| p.end.clone()).collect();
+    let end_scores = if ends.is_empty() {
+        Vec::new()
+    } else {
+        estimator.estimate(planning, &ends)?
+    };
+    let mut best = (myopic.cost as f64 + myopic_estimate, None);
+    for (k, (_, p)) in plans.iter().enumerate() {
+        let total = p.cost as f64 + end_scores[k];
+        if total < best.0 {
+            best = (total, Some(k));
+        }
+    }
+    let planned = plans.len();
+    Ok(match best.1 {
+        None => Decision {
+            myopic_cost: myopic.cost,
+            plan: myopic,
+            end_estimate: myopic_estimate,
+            myopic_estimate,
+            added: Vec::new(),
+            candidates: cands.len(),
+            planned,
+        },
+        Some(k) => {
+            let (i, p) = plans.swap_remove(k);
+            Decision {
+                myopic_cost: myopic.cost,
+                plan: p,
+                end_estimate: end_scores[k],
+                myopic_estimate,
+                added: cands[i].clone(),
+                candidates: cands.len(),
+                planned,
+            }
+        }
+    })
+}

@@ -1,0 +1,137 @@
+//! Preparation: in idle time, search for a state with a low V̂_AP by simulated annealing
+//! (reference.md: each step moves one random movable to a random container, the robot goes
+//! there too; T from 1000, × 0.99 per step, floor 1), then plan from the current state to
+//! the prepared one.
+use crate::estimate::CostEstimator;
+use crate::planning::{Plan, PlanError, Planning};
+use foresight_schema::{Atom, Environment, Goal, Location, ObjectLocation, State};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Knobs of the annealing (defaults as reference.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrepareSettings {
+    /// Annealing steps (the authors: 5,000).
+    pub steps: usize,
+    /// Initial temperature.
+    pub initial_temperature: f64,
+    /// Factor applied to the temperature after each step.
+    pub cooling: f64,
+    /// Lowest temperature.
+    pub min_temperature: f64,
+    /// Seed of the proposals and acceptances.
+    pub seed: u64,
+}
+
+impl Default for PrepareSettings {
+    fn default() -> Self {
+        PrepareSettings {
+            steps: 5000,
+            initial_temperature: 1000.0,
+            cooling: 0.99,
+            min_temperature: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+/// A prepared state and the plan that reaches it.
+#[derive(Debug, Clone)]
+pub struct Preparation {
+    /// The best state the annealing found.
+    pub target: State,
+    /// V̂ of the starting state.
+    pub start_estimate: f64,
+    /// V̂ of the target.
+    pub target_estimate: f64,
+    /// The plan from the current state to the target's placements (idle-time cost).
+    pub plan: Plan,
+    /// Proposals accepted.
+    pub accepted: usize,
+}
+
+/// The state after moving object `o` to container `c` with the robot (hand freed if it
+/// held `o`); `None` when `c` is full.
+fn moved(env: &Environment, s: &State, o: usize, c: usize) -> Option<State> {
+    if let Some(cap) = env.containers[c].capacity {
+        if s.objects[o].location != ObjectLocation::In(c) && s.load_of(c) >= cap as usize {
+            return None;
+        }
+    }
+    let mut n = s.clone();
+    n.objects[o].location = ObjectLocation::In(c);
+    if n.holding == Some(o) {
+        n.holding = None;
+    }
+    n.robot = Location::Container(c);
+    Some(n)
+}
+
+/// The goal "every object where `target` has it, hand free".
+pub fn placement_goal(env: &Environment, target: &State) -> Goal {
+    let mut parts: Vec<Goal> = env
+        .objects
+        .iter()
+        .zip(&target.objects)
+        .filter_map(|(o, s)| match s.location {
+            ObjectLocation::In(c) => Some(Goal::Atom(Atom::At {
+                object: o.id.clone(),
+                container: env.containers[c].id.clone(),
+            })),
+            ObjectLocation::Held => None,
+        })
+        .collect();
+    parts.push(Goal::Atom(Atom::HandFree));
+    Goal::And(parts)
+}
+
+/// Anneals from `state` on `estimator` and plans the way to the best state found.
+pub fn prepare(
+    planning: &mut Planning,
+    estimator: &mut dyn CostEstimator,
+    state: &State,
+    settings: &PrepareSettings,
+) -> Result<Preparation, PlanError> {
+    let env = planning.env.clone();
+    let movable: Vec<usize> = (0..env.objects.len())
+        .filter(|&o| !env.objects[o].allowed_containers.is_empty())
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let start_estimate = estimator.estimate(planning, std::slice::from_ref(state))?[0];
+    let (mut current, mut energy) = (state.clone(), start_estimate);
+    let (mut best, mut best_energy) = (state.clone(), start_estimate);
+    let mut temperature = settings.initial_temperature;
+    let mut accepted = 0;
+    for _ in 0..settings.steps {
+        if movable.is_empty() {
+            break;
+        }
+        let o = movable[rng.random_range(0..movable.len())];
+        let allowed = &env.objects[o].allowed_containers;
+        let c = allowed[rng.random_range(0..allowed.len())];
+        let draw: f64 = rng.random();
+        if let Some(next) = moved(&env, &current, o, c) {
+            let e = estimator.estimate(planning, std::slice::from_ref(&next))?[0];
+            let delta = e - energy;
+            if delta < 0.0 || draw < (-delta / temperature).exp() {
+                current = next;
+                energy = e;
+                accepted += 1;
+                if energy < best_energy {
+                    best = current.clone();
+                    best_energy = energy;
+                }
+            }
+        }
+        temperature = (temperature * settings.cooling).max(settings.min_temperature);
+    }
+    let goal = placement_goal(&env, &best);
+    let plan = planning.plan_goal(state, &goal, "prepare")?;
+    Ok(Preparation {
+        target: best,
+        start_estimate,
+        target_estimate: best_energy,
+        plan,
+        accepted,
+    })
+}

@@ -1,0 +1,151 @@
+//! The planning approaches on generated restaurants: anticipatory plans still do the task and
+//! never score worse than the myopic plan under their own estimator; with the oracle that
+//! means a lower true cost-now + expected-next; preparation lowers the estimate and its plan
+//! reaches the prepared placements.
+use foresight_anticipate::anticipatory::{self, augmented_goal, goal_objects, perturb, Addition};
+use foresight_anticipate::prepare::{placement_goal, prepare};
+use foresight_anticipate::{
+    AnticipatorySettings, CostEstimator, Oracle, PlanError, Planning, PrepareSettings,
+};
+use foresight_planner::heuristics::HeuristicKind;
+use foresight_planner::search::{SearchConfig, SearchKind};
+use foresight_schema::{ObjectLocation, State};
+use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+use foresight_world::{goal, states};
+use std::collections::BTreeSet;
+
+fn planning(seed: u64) -> Planning {
+    let env = restaurant::generate(
+        seed,
+        RestaurantSettings::default(),
+        LayoutSource::Procedural,
+    )
+    .unwrap();
+    let config = SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        time_limit: Some(std::time::Duration::from_secs(10)),
+        memory_limit: Some(1 << 30),
+        ..Default::default()
+    };
+    Planning::new(env, config, false).unwrap()
+}
+
+/// A cheap synthetic estimator: 100 per object away from its home container.
+struct AwayFromHome;
+
+impl CostEstimator for AwayFromHome {
+    fn name(&self) -> &str {
+        "away-from-home"
+    }
+    fn estimate(&mut self, p: &mut Planning, states: &[State]) -> Result<Vec<f64>, PlanError> {
+        Ok(states
+            .iter()
+            .map(|s| {
+                p.env
+                    .objects
+                    .iter()
+                    .zip(&s.objects)
+                    .filter(|(o, st)| o.home.is_some_and(|h| st.location != ObjectLocation::In(h)))
+                    .count() as f64
+                    * 100.0
+            })
+            .collect())
+    }
+}
+
+#[test]
+fn anticipatory_plans_do_the_task_and_beat_myopic_on_their_objective() {
+    let mut p = planning(5);
+    let state = states::random_state(&p.env, 9).unwrap();
+    let settings = AnticipatorySettings {
+        samples: 60,
+        ..Default::default()
+    };
+    let mut improved = 0;
+    for index in (0..p.tasks()).step_by(7) {
+        let d = anticipatory::plan(&mut p, &mut AwayFromHome, &state, index, &settings).unwrap();
+        let task = &p.env.tasks.tasks[index].task;
+        assert!(goal::holds(&p.env, &d.plan.end, &task.goal), "{}", task.id);
+        d.plan.end.validate(&p.env).unwrap();
+        let chosen = d.plan.cost as f64 + d.end_estimate;
+        let myopic = d.myopic_cost as f64 + d.myopic_estimate;
+        assert!(chosen <= myopic, "{}: {chosen} > {myopic}", task.id);
+        // The estimate of the end state is the estimator's on that state.
+        let again = AwayFromHome
+            .estimate(&mut p, std::slice::from_ref(&d.plan.end))
+            .unwrap()[0];
+        assert_eq!(again, d.end_estimate);
+        if !d.added.is_empty() {
+            improved += 1;
+            assert!(chosen < myopic);
+        }
+        assert!(d.planned <= d.candidates);
+    }
+    assert!(improved > 0, "some task gained from anticipation");
+    // Deterministic for a seed.
+    let a = anticipatory::plan(&mut p, &mut AwayFromHome, &state, 3, &settings).unwrap();
+    let b = anticipatory::plan(&mut p, &mut AwayFromHome, &state, 3, &settings).unwrap();
+    assert_eq!((a.plan.ops, a.added), (b.plan.ops, b.added));
+}
+
+#[test]
+fn the_oracle_lowers_the_true_cost_now_plus_expected_next() {
+    let mut p = planning(8);
+    let state = states::random_state(&p.env, 2).unwrap();
+    let settings = AnticipatorySettings {
+        samples: 12,
+        max_task_specific: 6,
+        ..Default::default()
+    };
+    // A service task (10× weight), where anticipation matters most.
+    let index = (0..p.tasks())
+        .find(|&i| p.env.tasks.tasks[i].task.id.starts_with("serve-water"))
+        .unwrap();
+    let d = anticipatory::plan(&mut p, &mut Oracle, &state, index, &settings).unwrap();
+    let myopic = p.plan_task(&state, index).unwrap();
+    let exact_myopic = myopic.cost as f64 + p.exact_value(&myopic.end).unwrap();
+    let exact_chosen = d.plan.cost as f64 + p.exact_value(&d.plan.end).unwrap();
+    assert!(
+        exact_chosen <= exact_myopic + 1e-9,
+        "{exact_chosen} > {exact_myopic}"
+    );
+    assert_eq!(d.myopic_estimate, p.exact_value(&myopic.end).unwrap());
+}
+
+#[test]
+fn preparation_lowers_the_estimate_and_reaches_its_placements() {
+    let mut p = planning(11);
+    let state = states::random_state(&p.env, 4).unwrap();
+    let settings = PrepareSettings {
+        steps: 400,
+        ..Default::default()
+    };
+    let prep = prepare(&mut p, &mut AwayFromHome, &state, &settings).unwrap();
+    assert!(prep.target_estimate <= prep.start_estimate);
+    assert!(prep.accepted > 0);
+    let goal = placement_goal(&p.env, &prep.target);
+    assert!(goal::holds(&p.env, &prep.plan.end, &goal));
+    prep.target.validate(&p.env).unwrap();
+}
+
+#[test]
+fn augmentations_perturb_and_extend_goals() {
+    let p = planning(5);
+    let env = &p.env;
+    let state = states::random_state(env, 1).unwrap();
+    let o = 0;
+    let c = env.objects[o].allowed_containers[0];
+    let s = perturb(env, &state, &[Addition::At(o, c)]).unwrap();
+    assert_eq!(s.objects[o].location, ObjectLocation::In(c));
+    let task = &env.tasks.tasks[0].task;
+    let g = augmented_goal(env, &task.goal, &[Addition::At(o, c)]);
+    let mut names = BTreeSet::new();
+    goal_objects(&g, &mut names);
+    assert!(names.contains(&env.objects[o].id));
+    let mut own = BTreeSet::new();
+    goal_objects(&task.goal, &mut own);
+    assert!(own.is_subset(&names));
+    assert!(names.iter().all(|n| !n.starts_with('?')));
+}
