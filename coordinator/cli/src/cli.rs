@@ -50,6 +50,8 @@ pub enum Command {
         #[arg(long)]
         out_dir: PathBuf,
     },
+    /// Evaluate planning approaches over task sequences (the paper's table).
+    Eval(EvalArgs),
     /// Label states: run a dataset sweep (coordinator + planner workers), writing Parquet
     /// shards, MCAP logs and a manifest.
     Sweep(SweepArgs),
@@ -112,6 +114,53 @@ pub struct SweepArgs {
     /// Print the final manifest's summary as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Flags of `foresight eval`.
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// restaurant or home.
+    #[arg(long)]
+    pub domain: String,
+    /// Trained model directory (needed by anticipatory and preparation approaches).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Environments.
+    #[arg(long, default_value_t = 500)]
+    pub envs: usize,
+    /// Tasks per sequence [default: 40 restaurant, 20 home].
+    #[arg(long)]
+    pub seq_len: Option<usize>,
+    /// Comma-separated approaches.
+    #[arg(
+        long,
+        default_value = "myopic,anticipatory,prep-myopic,prep-anticipatory"
+    )]
+    pub approaches: String,
+    /// Seed of environments, initial states and task sequences.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Threads.
+    #[arg(long, default_value_t = 2)]
+    pub workers: usize,
+    /// Restaurants on the authors' layouts (layouts.json).
+    #[arg(long)]
+    pub layouts: Option<PathBuf>,
+    /// ProcTHOR house files (a directory of .json).
+    #[arg(long)]
+    pub procthor: Option<PathBuf>,
+    /// Augmented tasks sampled per task (Algorithm 1).
+    #[arg(long, default_value_t = 200)]
+    pub samples: usize,
+    /// Simulated-annealing steps of each preparation.
+    #[arg(long, default_value_t = 5000)]
+    pub prep_steps: usize,
+    /// Planner time limit per plan, seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub timeout: f64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// Manifest commands.

@@ -108,6 +108,7 @@ pub fn run(cli: Cli) -> Outcome {
         Command::Tasks { file, json } => tasks(&file, json),
         Command::Plan(args) => crate::planning::plan(args),
         Command::Sweep(args) => crate::sweeping::sweep(args),
+        Command::Eval(args) => crate::evaluating::eval(args),
         Command::Replay {
             logs,
             validate,

@@ -2,6 +2,7 @@
 //! library crates; this file maps outcomes to exit codes.
 mod cli;
 mod commands;
+mod evaluating;
 mod planning;
 mod sweeping;
 

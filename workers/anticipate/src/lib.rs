@@ -10,6 +10,7 @@
 
 pub mod anticipatory;
 pub mod estimate;
+pub mod evaluate;
 pub mod planning;
 pub mod prepare;
 

@@ -1,0 +1,89 @@
+//! `eval`: flags checked here, the work in foresight-evaluate.
+use crate::cli::EvalArgs;
+use crate::commands::{fail, ExitCode, Outcome};
+use anyhow::anyhow;
+use foresight_anticipate::evaluate::{Approach, SequenceSettings};
+use foresight_anticipate::{AnticipatorySettings, PrepareSettings};
+use foresight_evaluate::{run, EvalError, EvalOptions, Source};
+use foresight_schema::Domain;
+use std::io::IsTerminal;
+
+/// Runs `foresight eval`.
+pub fn eval(a: EvalArgs) -> Outcome {
+    let usage = |m: String| fail(ExitCode::Usage, anyhow!(m));
+    let domain = match a.domain.as_str() {
+        "restaurant" => Domain::Restaurant,
+        "home" => Domain::Home,
+        d => return Err(usage(format!("--domain {d:?}: restaurant or home"))),
+    };
+    let approaches = a
+        .approaches
+        .split(',')
+        .map(|s| {
+            Approach::parse(s.trim()).ok_or_else(|| {
+                usage(format!(
+                    "--approaches: unknown {s:?} (myopic, anticipatory, prep-myopic, prep-anticipatory, oracle-anticipatory)"
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let source = match (domain, &a.layouts, &a.procthor) {
+        (_, Some(_), Some(_)) => {
+            return Err(usage("--layouts and --procthor are exclusive".into()))
+        }
+        (Domain::Restaurant, Some(l), None) => Source::Layouts(l.clone()),
+        (Domain::Restaurant, None, None) => Source::Restaurants,
+        (Domain::Home, None, Some(p)) => Source::Procthor(p.clone()),
+        (Domain::Home, None, None) => Source::Homes,
+        _ => {
+            return Err(usage(
+                "--layouts is for restaurants, --procthor for homes".into(),
+            ))
+        }
+    };
+    if !(a.timeout > 0.0) {
+        return Err(usage("--timeout must be positive".into()));
+    }
+    let options = EvalOptions {
+        domain,
+        model: a.model,
+        envs: a.envs,
+        seq_len: a
+            .seq_len
+            .unwrap_or(if domain == Domain::Restaurant { 40 } else { 20 }),
+        approaches,
+        seed: a.seed,
+        workers: a.workers,
+        source,
+        out: a.out.clone(),
+        sequence: SequenceSettings {
+            anticipatory: AnticipatorySettings {
+                samples: a.samples,
+                ..Default::default()
+            },
+            prepare: PrepareSettings {
+                steps: a.prep_steps,
+                ..Default::default()
+            },
+        },
+        timeout_s: a.timeout,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let summary = run(&options).map_err(|e| match e {
+        EvalError::Input(_) => fail(ExitCode::BadInput, e),
+        EvalError::Output { .. } => fail(ExitCode::Output, e),
+    })?;
+    print!("{}", foresight_evaluate::summary::markdown(&summary));
+    println!("outputs in {}", a.out.display());
+    if summary.failures.is_empty() {
+        Ok(())
+    } else {
+        Err(fail(
+            ExitCode::PartialFailure,
+            anyhow!(
+                "{} environments failed (listed in summary.json)",
+                summary.failures.len()
+            ),
+        ))
+    }
+}

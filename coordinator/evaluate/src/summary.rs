@@ -1,0 +1,189 @@
+//! The summary table: average cost per task per approach, the reduction against myopic, 95%
+//! confidence intervals, and the learned planner's share of the oracle's reduction.
+use crate::{EnvResult, EvalOptions};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One approach's row.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ApproachSummary {
+    /// Mean plan cost per task execution.
+    pub avg_cost_per_task: f64,
+    /// 100 · (1 − avg / avg of myopic), when myopic ran.
+    pub reduction_vs_myopic_pct: Option<f64>,
+    /// 95% confidence interval of the mean (normal approximation).
+    pub ci95: [f64; 2],
+    /// Task executions counted.
+    pub executions: usize,
+    /// Mean preparation cost per task (idle time; 0 without preparation).
+    pub avg_prep_cost_per_task: f64,
+    /// Mean planning time per task, milliseconds.
+    pub avg_planning_ms: f64,
+    /// Mean augmented candidates per task.
+    pub avg_candidates: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Summary {
+    /// Rows by approach name, in report order.
+    pub approaches: BTreeMap<String, ApproachSummary>,
+    /// Approach names in report order.
+    pub order: Vec<String>,
+    /// Domain.
+    pub domain: String,
+    /// Environments evaluated successfully / requested.
+    pub environments: usize,
+    /// Environments requested.
+    pub environments_requested: usize,
+    /// Environments that failed, with why.
+    pub failures: Vec<String>,
+    /// Tasks per sequence.
+    pub seq_len: usize,
+    /// Seed.
+    pub seed: u64,
+    /// The learned anticipatory planner's reduction as a percentage of the oracle's.
+    pub learned_share_of_oracle_reduction_pct: Option<f64>,
+    /// Mean cost per task index, per approach (the figure's data).
+    pub cost_by_index: BTreeMap<String, Vec<f64>>,
+}
+
+fn mean_ci(values: &[f64]) -> (f64, [f64; 2]) {
+    let n = values.len() as f64;
+    if values.is_empty() {
+        return (f64::NAN, [f64::NAN, f64::NAN]);
+    }
+    let mean = values.iter().sum::<f64>() / n;
+    let var = if values.len() > 1 {
+        values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    let half = 1.96 * (var / n).sqrt();
+    (mean, [mean - half, mean + half])
+}
+
+/// The summary of the results. Only environments where every approach succeeded count, so
+/// that the rows compare the same executions.
+pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
+    let ok: Vec<&EnvResult> = results.iter().filter(|r| r.executions.is_ok()).collect();
+    let failures = results
+        .iter()
+        .filter_map(|r| {
+            r.executions
+                .as_ref()
+                .err()
+                .map(|e| format!("{} ({}): {e}", r.env_index, r.env_id))
+        })
+        .collect();
+    let mut approaches = BTreeMap::new();
+    let mut cost_by_index = BTreeMap::new();
+    for &a in &o.approaches {
+        let ex: Vec<_> = ok
+            .iter()
+            .flat_map(|r| r.executions.as_ref().expect("ok").iter())
+            .filter(|e| e.approach == a)
+            .collect();
+        let costs: Vec<f64> = ex.iter().map(|e| e.cost as f64).collect();
+        let (mean, ci) = mean_ci(&costs);
+        let n = ex.len().max(1) as f64;
+        approaches.insert(
+            a.as_str().to_string(),
+            ApproachSummary {
+                avg_cost_per_task: mean,
+                reduction_vs_myopic_pct: None,
+                ci95: ci,
+                executions: ex.len(),
+                avg_prep_cost_per_task: ex.iter().map(|e| e.prep_cost as f64).sum::<f64>() / n,
+                avg_planning_ms: ex.iter().map(|e| e.planning_ms).sum::<f64>() / n,
+                avg_candidates: ex.iter().map(|e| e.candidates as f64).sum::<f64>() / n,
+            },
+        );
+        let by_index: Vec<f64> = (0..o.seq_len)
+            .map(|k| {
+                let v: Vec<f64> = ex
+                    .iter()
+                    .filter(|e| e.sequence_index == k)
+                    .map(|e| e.cost as f64)
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            })
+            .collect();
+        cost_by_index.insert(a.as_str().to_string(), by_index);
+    }
+    if let Some(m) = approaches.get("myopic").map(|s| s.avg_cost_per_task) {
+        for s in approaches.values_mut() {
+            s.reduction_vs_myopic_pct = Some(100.0 * (1.0 - s.avg_cost_per_task / m));
+        }
+    }
+    let red = |name: &str| approaches.get(name).and_then(|s| s.reduction_vs_myopic_pct);
+    let share = match (red("anticipatory"), red("oracle-anticipatory")) {
+        (Some(l), Some(or)) if or.abs() > 1e-9 => Some(100.0 * l / or),
+        _ => None,
+    };
+    Summary {
+        order: o
+            .approaches
+            .iter()
+            .map(|a| a.as_str().to_string())
+            .collect(),
+        approaches,
+        domain: o.domain.as_str().to_string(),
+        environments: ok.len(),
+        environments_requested: o.envs,
+        failures,
+        seq_len: o.seq_len,
+        seed: o.seed,
+        learned_share_of_oracle_reduction_pct: share,
+        cost_by_index,
+    }
+}
+
+/// The table in the paper's form, as Markdown.
+pub fn markdown(s: &Summary) -> String {
+    let mut out = format!(
+        "# Evaluation: {} ({} environments × {} tasks, seed {})\n\n\
+         | approach | avg cost per task | 95% CI | vs myopic | prep cost per task | executions |\n\
+         |---|---|---|---|---|---|\n",
+        s.domain, s.environments, s.seq_len, s.seed
+    );
+    for name in &s.order {
+        let a = &s.approaches[name];
+        out.push_str(&format!(
+            "| {name} | {:.1} | [{:.1}, {:.1}] | {} | {:.1} | {} |\n",
+            a.avg_cost_per_task,
+            a.ci95[0],
+            a.ci95[1],
+            a.reduction_vs_myopic_pct
+                .map_or("-".into(), |r| format!("{:+.2}%", -r)),
+            a.avg_prep_cost_per_task,
+            a.executions
+        ));
+    }
+    if let Some(share) = s.learned_share_of_oracle_reduction_pct {
+        out.push_str(&format!(
+            "\nThe learned anticipatory planner achieves {share:.1}% of the oracle's reduction.\n"
+        ));
+    }
+    if !s.failures.is_empty() {
+        out.push_str(&format!("\nFailed environments ({}):\n", s.failures.len()));
+        for f in &s.failures {
+            out.push_str(&format!("- {f}\n"));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_interval_covers_the_mean() {
+        let (m, ci) = mean_ci(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        assert!(ci[0] < m && m < ci[1]);
+        let (m, ci) = mean_ci(&[5.0]);
+        assert_eq!((m, ci), (5.0, [5.0, 5.0]));
+    }
+}
