@@ -41,7 +41,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
             ))
         }
     };
-    if !(a.timeout > 0.0) {
+    if !a.timeout.is_finite() || a.timeout <= 0.0 {
         return Err(usage("--timeout must be positive".into()));
     }
     let options = EvalOptions {
