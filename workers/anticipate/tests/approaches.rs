@@ -149,3 +149,52 @@ fn augmentations_perturb_and_extend_goals() {
     assert!(own.is_subset(&names));
     assert!(names.iter().all(|n| !n.starts_with('?')));
 }
+
+#[test]
+fn sequences_run_every_approach_from_the_same_start() {
+    use foresight_anticipate::evaluate::{run_sequence, task_sequence, Approach, SequenceSettings};
+    let mut p = planning(13);
+    let state = states::random_state(&p.env, 3).unwrap();
+    let tasks = task_sequence(&p, 4, 21);
+    assert_eq!(tasks, task_sequence(&p, 4, 21), "sequences are seeded");
+    let settings = SequenceSettings {
+        anticipatory: AnticipatorySettings {
+            samples: 20,
+            ..Default::default()
+        },
+        prepare: PrepareSettings {
+            steps: 100,
+            ..Default::default()
+        },
+    };
+    for a in [
+        Approach::Myopic,
+        Approach::Anticipatory,
+        Approach::PrepMyopic,
+        Approach::PrepAnticipatory,
+    ] {
+        let mut est = AwayFromHome;
+        let ex = run_sequence(&mut p, Some(&mut est), a, &state, &tasks, &settings).unwrap();
+        assert_eq!(ex.len(), 4);
+        for (k, e) in ex.iter().enumerate() {
+            assert_eq!(e.sequence_index, k);
+            assert_eq!(e.task_id, p.env.tasks.tasks[tasks[k]].task.id);
+        }
+        let prep: u64 = ex.iter().map(|e| e.prep_cost).sum();
+        if matches!(a, Approach::PrepMyopic | Approach::PrepAnticipatory) {
+            assert!(prep > 0, "{a:?}: preparing a random state moves something");
+        } else {
+            assert_eq!(prep, 0, "{a:?}");
+        }
+    }
+    // The learned approaches need an estimator.
+    assert!(run_sequence(
+        &mut p,
+        None,
+        Approach::Anticipatory,
+        &state,
+        &tasks,
+        &settings
+    )
+    .is_err());
+}

@@ -1,0 +1,162 @@
+//! `foresight eval` through the real binary: the outputs (Parquet read back with pyarrow,
+//! summary.json's contract, summary.md, the plot), the same executions for any worker count,
+//! and clear errors for bad flags and missing models.
+mod common;
+use common::foresight;
+use std::path::Path;
+
+fn eval(out: &Path, workers: &str) -> std::process::Output {
+    foresight([
+        "eval",
+        "--domain",
+        "restaurant",
+        "--envs",
+        "2",
+        "--seq-len",
+        "2",
+        "--approaches",
+        "myopic,oracle-anticipatory",
+        "--samples",
+        "4",
+        "--workers",
+        workers,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+/// (approach, env, index, task, cost) rows of an executions file, via pyarrow.
+fn rows(path: &Path) -> Vec<serde_json::Value> {
+    let python = std::env::var("FORESIGHT_PYTHON").unwrap_or_else(|_| "python3".into());
+    let script = "import json,sys,pyarrow.parquet as pq\n\
+        t=pq.read_table(sys.argv[1]).to_pydict()\n\
+        print(json.dumps([[t[k][i] for k in ('approach','env_index','sequence_index','task_id','cost','prep_cost')] for i in range(len(t['cost']))]))";
+    let out = std::process::Command::new(python)
+        .args(["-c", script, path.to_str().unwrap()])
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn eval_writes_its_outputs_and_ignores_the_worker_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let ra = eval(&a, "1");
+    assert!(
+        ra.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ra.stderr)
+    );
+    let rb = eval(&b, "2");
+    assert!(
+        rb.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rb.stderr)
+    );
+    let (xa, xb) = (
+        rows(&a.join("executions.parquet")),
+        rows(&b.join("executions.parquet")),
+    );
+    assert_eq!(
+        xa.len(),
+        2 * 2 * 2,
+        "2 approaches × 2 environments × 2 tasks"
+    );
+    assert_eq!(xa, xb, "the same executions with 1 and 2 workers");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    for name in ["myopic", "oracle-anticipatory"] {
+        let s = &summary["approaches"][name];
+        assert!(s["avg_cost_per_task"].as_f64().unwrap() > 0.0, "{name}");
+        assert!(s["reduction_vs_myopic_pct"].is_number(), "{name}");
+        let ci = s["ci95"].as_array().unwrap();
+        assert!(ci[0].as_f64().unwrap() <= s["avg_cost_per_task"].as_f64().unwrap());
+        assert_eq!(s["executions"], 4);
+    }
+    assert_eq!(
+        summary["approaches"]["myopic"]["reduction_vs_myopic_pct"],
+        0.0
+    );
+    let mean: f64 = xa
+        .iter()
+        .filter(|r| r[0] == "myopic")
+        .map(|r| r[4].as_f64().unwrap())
+        .sum::<f64>()
+        / 4.0;
+    let reported = summary["approaches"]["myopic"]["avg_cost_per_task"]
+        .as_f64()
+        .unwrap();
+    assert!((mean - reported).abs() < 1e-9);
+    let md = std::fs::read_to_string(a.join("summary.md")).unwrap();
+    assert!(md.contains("| myopic |") && md.contains("| oracle-anticipatory |"));
+    let png = std::fs::read(a.join("cost_by_index.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn eval_refuses_bad_flags_and_missing_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = out.to_str().unwrap();
+    let code = |args: &[&str]| {
+        let r = foresight(args);
+        (
+            r.status.code(),
+            String::from_utf8_lossy(&r.stderr).to_string(),
+        )
+    };
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "restaurant",
+        "--approaches",
+        "anticipatory",
+        "--envs",
+        "1",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(30), "{e}");
+    assert!(e.contains("--model"), "{e}");
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "restaurant",
+        "--approaches",
+        "psychic",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("psychic"), "{e}");
+    let (c, _) = code(&[
+        "eval",
+        "--domain",
+        "home",
+        "--layouts",
+        "x.json",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(2));
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "restaurant",
+        "--model",
+        "/no/such/model",
+        "--envs",
+        "1",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(30), "{e}");
+    assert!(e.contains("/no/such/model"), "{e}");
+    assert!(!Path::new(o).join("summary.json").exists());
+}
