@@ -51,8 +51,10 @@ for domain in restaurant home; do
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$envs" \
     --approaches myopic,anticipatory,prep-myopic,prep-anticipatory --samples "$samples" \
     --prep-steps "$prep_steps" --workers "$workers" "${!src}" --out "$out/$domain-eval" || [ $? -eq 40 ]
-  "$bin/foresight" eval --domain "$domain" --envs "$oracle_envs" \
-    --approaches myopic,oracle-anticipatory --samples "$samples" --workers "$workers" \
+  # The oracle row, with myopic and learned anticipatory on the same environments: the
+  # learned planner's share of the oracle's reduction.
+  "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$oracle_envs" \
+    --approaches myopic,anticipatory,oracle-anticipatory --samples "$samples" --workers "$workers" \
     "${!src}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
 done
 
