@@ -1,0 +1,49 @@
+//! Does preparation on the learned estimator find states that are really better? For a few
+//! restaurants: V̂ and the exact V_AP of a random state and of its prepared state.
+//! `prep_check MODEL_DIR LAYOUTS.json ENVS STEPS`
+use foresight_anticipate::prepare::{prepare, PrepareSettings};
+use foresight_anticipate::{Learned, Planning};
+use foresight_planner::heuristics::HeuristicKind;
+use foresight_planner::search::{SearchConfig, SearchKind};
+use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let model = foresight_gnn::Estimator::load(std::path::Path::new(&a[1])).unwrap();
+    let layouts = restaurant::load_layouts(std::path::Path::new(&a[2])).unwrap();
+    let (envs, steps): (u64, usize) = (a[3].parse().unwrap(), a[4].parse().unwrap());
+    let config = SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        time_limit: Some(std::time::Duration::from_secs(10)),
+        ..Default::default()
+    };
+    println!("env  V^(start) V(start)  V^(prep) V(prep)  prep_cost");
+    for seed in 0..envs {
+        let env = restaurant::generate(
+            1000 + seed,
+            RestaurantSettings::default(),
+            LayoutSource::File {
+                path: &a[2],
+                layouts: &layouts,
+            },
+        )
+        .unwrap();
+        let state = foresight_world::states::random_state(&env, seed).unwrap();
+        let mut p = Planning::new(env, config.clone(), false).unwrap();
+        let mut est = Learned::new(model.clone());
+        let settings = PrepareSettings {
+            steps,
+            seed,
+            ..Default::default()
+        };
+        let prep = prepare(&mut p, &mut est, &state, &settings).unwrap();
+        let v_start = p.exact_value(&state).unwrap();
+        let v_prep = p.exact_value(&prep.plan.end).unwrap();
+        println!(
+            "{seed:3}  {:9.1} {:8.1}  {:8.1} {:8.1}  {}",
+            prep.start_estimate, v_start, prep.target_estimate, v_prep, prep.plan.cost
+        );
+    }
+}
