@@ -16,6 +16,7 @@ epochs=${EPOCHS:-10}
 models=${MODELS:-models}
 runs=${RUNS:-runs}
 night=$(date -u +%Y%m%d)
+stamp=$(date -u +%Y%m%dT%H%M%SZ)   # a model per run, so a rerun never replaces its parent
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 cargo build --release --quiet -p foresight-cli -p foresight-labeler -p foresight-trainer
@@ -30,12 +31,13 @@ resume=()
 
 mapfile -t data < <(ls -d "$runs"/nightly-* | sort | tail -n "$nights")
 mkdir -p "$models"
-new="$models/$night"
+new="$models/$stamp"
 init=()
 [ -e "$models/current/model.json" ] && init=(--init "$(readlink -f "$models/current")")
 rm -rf "$new.partial"
 "$bin/foresight-train" --data "${data[@]}" --out "$new.partial" --epochs "$epochs" \
-  --seed "$night" "${init[@]}" --json > "$new.report.json"
+  --seed "$night" "${init[@]}" --json > "$new.partial.json"
+mv "$new.partial.json" "$new.report.json"
 rm -rf "$new" && mv "$new.partial" "$new"
 
 verdict=$(python3 - "$new.report.json" <<'PY'
@@ -52,5 +54,5 @@ PY
 )
 echo "$(date -u +%FT%TZ) $new: $verdict"
 if [[ $verdict == promote* ]]; then
-  ln -sfn "$night" "$models/current"
+  ln -sfn "$stamp" "$models/current"
 fi
