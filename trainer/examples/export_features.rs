@@ -8,14 +8,19 @@ use std::path::Path;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    assert!(a.len() == 5, "usage: export_features MODEL_DIR RUN_DIR COUNT OUT");
+    assert!(
+        a.len() == 5,
+        "usage: export_features MODEL_DIR RUN_DIR COUNT OUT"
+    );
     let dir = Path::new(&a[1]);
     let est = Estimator::load(dir).unwrap();
     let spec = ModelSpec::read(dir).unwrap();
     let path = dir.join(WEIGHTS_FILE);
     let mut w = WeightFile::parse(&std::fs::read(&path).unwrap(), &path).unwrap();
     let dim = spec.features.layout.embedding_dim;
-    let table = w.take(VOCABULARY_TENSOR, &[spec.vocabulary.len(), dim]).unwrap();
+    let table = w
+        .take(VOCABULARY_TENSOR, &[spec.vocabulary.len(), dim])
+        .unwrap();
     let run = Path::new(&a[2]);
     let records = foresight_shards::manifest::Manifest::read(run)
         .unwrap()
@@ -45,14 +50,39 @@ fn main() {
     let f = |v: &[f32]| v.iter().flat_map(|a| a.to_le_bytes()).collect::<Vec<u8>>();
     let i = |v: &[i64]| v.iter().flat_map(|a| a.to_le_bytes()).collect::<Vec<u8>>();
     let nodes = *node_ptr.last().unwrap() as usize;
-    let (xb, eb, ab, nb, pb, yb) = (f(&x), i(&edges), f(&attr), i(&node_ptr), i(&edge_ptr), f(&native));
+    let (xb, eb, ab, nb, pb, yb) = (
+        f(&x),
+        i(&edges),
+        f(&attr),
+        i(&node_ptr),
+        i(&edge_ptr),
+        f(&native),
+    );
     let views = vec![
-        ("x", TensorView::new(Dtype::F32, vec![nodes, dim + rest_dim], &xb).unwrap()),
-        ("edges", TensorView::new(Dtype::I64, vec![edges.len()], &eb).unwrap()),
-        ("edge_attr", TensorView::new(Dtype::F32, vec![attr.len()], &ab).unwrap()),
-        ("node_ptr", TensorView::new(Dtype::I64, vec![node_ptr.len()], &nb).unwrap()),
-        ("edge_ptr", TensorView::new(Dtype::I64, vec![edge_ptr.len()], &pb).unwrap()),
-        ("y", TensorView::new(Dtype::F32, vec![native.len()], &yb).unwrap()),
+        (
+            "x",
+            TensorView::new(Dtype::F32, vec![nodes, dim + rest_dim], &xb).unwrap(),
+        ),
+        (
+            "edges",
+            TensorView::new(Dtype::I64, vec![edges.len()], &eb).unwrap(),
+        ),
+        (
+            "edge_attr",
+            TensorView::new(Dtype::F32, vec![attr.len()], &ab).unwrap(),
+        ),
+        (
+            "node_ptr",
+            TensorView::new(Dtype::I64, vec![node_ptr.len()], &nb).unwrap(),
+        ),
+        (
+            "edge_ptr",
+            TensorView::new(Dtype::I64, vec![edge_ptr.len()], &pb).unwrap(),
+        ),
+        (
+            "y",
+            TensorView::new(Dtype::F32, vec![native.len()], &yb).unwrap(),
+        ),
     ];
     std::fs::write(&a[4], safetensors::tensor::serialize(views, None).unwrap()).unwrap();
     eprintln!("{}: {} graphs", a[4], encoded.len());

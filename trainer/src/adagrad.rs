@@ -31,6 +31,25 @@ impl Adagrad {
         }
     }
 
+    /// The accumulated squared gradients, flat, in parameter order (saved with a model so
+    /// that a warm start continues the same optimiser).
+    pub fn state(&self) -> &Tensor {
+        &self.sum
+    }
+
+    /// Restores accumulators saved by [`Adagrad::state`]; they must have this optimiser's size.
+    pub fn set_state(&mut self, sum: &Tensor) -> Result<(), String> {
+        if sum.size() != self.sum.size() {
+            return Err(format!(
+                "optimiser state has {:?} values, this network {:?}",
+                sum.size(),
+                self.sum.size()
+            ));
+        }
+        tch::no_grad(|| self.sum.copy_(&sum.to(self.sum.device())));
+        Ok(())
+    }
+
     /// Clears every parameter's gradient.
     pub fn zero_grad(&mut self) {
         for p in &mut self.params {

@@ -31,6 +31,9 @@ pub const METRICS_FILE: &str = "metrics.jsonl";
 pub const PLOT_FILE: &str = "pred_vs_true.png";
 /// Validation predictions in a model directory.
 pub const PREDICTIONS_FILE: &str = "val_predictions.csv";
+/// Optimiser state in a model directory (Adagrad's accumulators and the step count), read by
+/// `--init` so that a warm start continues the same optimiser and learning-rate schedule.
+pub const OPTIMIZER_FILE: &str = "optimizer.safetensors";
 /// Graphs per forward pass when evaluating.
 const EVAL_BATCH: usize = 64;
 
@@ -138,8 +141,10 @@ pub struct EpochMetrics {
 pub struct TrainReport {
     /// Epochs run (a last partial one counts).
     pub epochs: u64,
-    /// Optimiser steps.
+    /// Optimiser steps in this run.
     pub steps: u64,
+    /// Steps the optimiser had taken before this run (a warm start's parent's total).
+    pub initial_step: u64,
     /// Training records and environments.
     pub train_records: usize,
     /// Training environments.
@@ -321,6 +326,50 @@ fn mae(norm: &Normaliser, predicted: &[f32], labels: &[f64]) -> f64 {
     total / labels.len().max(1) as f64
 }
 
+fn optimizer_bytes(optimiser: &Adagrad, total_steps: u64) -> Vec<u8> {
+    let values = Vec::<f32>::try_from(&optimiser.state().to(Device::Cpu)).expect("floats");
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let view = safetensors::tensor::TensorView::new(
+        safetensors::tensor::Dtype::F32,
+        vec![values.len()],
+        &bytes,
+    )
+    .expect("sizes agree");
+    let meta = std::collections::HashMap::from([
+        ("optimizer".to_string(), "adagrad".to_string()),
+        ("steps".to_string(), total_steps.to_string()),
+    ]);
+    safetensors::tensor::serialize([("adagrad.sum", view)], Some(meta)).expect("serialisable")
+}
+
+/// Restores a parent's optimiser state; returns its step count (0 when it saved none).
+fn load_optimizer(dir: &Path, optimiser: &mut Adagrad) -> Result<u64, TrainError> {
+    let path = dir.join(OPTIMIZER_FILE);
+    if !path.exists() {
+        return Ok(0);
+    }
+    let bad = |m: String| TrainError::Model(foresight_gnn::GnnError::bad_file(&path, m));
+    let bytes = std::fs::read(&path).map_err(|source| TrainError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let (_, meta) =
+        safetensors::SafeTensors::read_metadata(&bytes).map_err(|e| bad(e.to_string()))?;
+    let steps: u64 = meta
+        .metadata()
+        .as_ref()
+        .and_then(|m| m.get("steps"))
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| bad("no \"steps\" in the metadata".into()))?;
+    let mut file = WeightFile::parse(&bytes, &path)?;
+    let n = optimiser.state().numel();
+    let values = file.take("adagrad.sum", &[n])?;
+    optimiser
+        .set_state(&Tensor::from_slice(&values))
+        .map_err(bad)?;
+    Ok(steps)
+}
+
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), TrainError> {
     let tmp = path.with_extension("tmp");
     let io = |source| TrainError::Io {
@@ -392,6 +441,10 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
         (!val_labels.is_empty()).then(|| val_labels.iter().sum::<f64>() / val_labels.len() as f64);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed_ba7c);
     let mut optimiser = Adagrad::new(vs.trainable_variables());
+    let initial_step = match &prepared.parent {
+        Some((_, _, dir)) => load_optimizer(dir, &mut optimiser)?,
+        None => 0,
+    };
     let bar = indicatif::ProgressBar::new(total_steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -424,7 +477,12 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
             let loss = (predicted - y).abs().mean(Kind::Float);
             optimiser.zero_grad();
             loss.backward();
-            optimiser.step(step_lr(config.lr, config.gamma, config.step_size, step));
+            optimiser.step(step_lr(
+                config.lr,
+                config.gamma,
+                config.step_size,
+                initial_step + step,
+            ));
             step += 1;
             abs_sum += loss.double_value(&[]) * chunk.len() as f64;
             seen += chunk.len();
@@ -439,7 +497,12 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
         let m = EpochMetrics {
             epoch,
             step,
-            lr: step_lr(config.lr, config.gamma, config.step_size, step),
+            lr: step_lr(
+                config.lr,
+                config.gamma,
+                config.step_size,
+                initial_step + step,
+            ),
             train_mae: abs_sum / seen.max(1) as f64 * norm.label_std,
             val_mae,
             val_mae_pct: val_mae.zip(val_mean).map(|(m, l)| 100.0 * m / l),
@@ -490,6 +553,7 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
         parent_val_mae,
         epochs: epoch,
         steps: step,
+        initial_step,
         train_records: split.train.len(),
         train_environments: split.train_envs,
         val_records: split.val.len(),
@@ -530,6 +594,10 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
     )?;
     write_atomic(&config.out.join(PLOT_FILE), &plot)?;
 
+    write_atomic(
+        &config.out.join(OPTIMIZER_FILE),
+        &optimizer_bytes(&optimiser, initial_step + step),
+    )?;
     let bytes = weights::serialize(&vs, &arch, &prepared.embeddings, words, table.dim);
     let weights_sha256 = hex::encode(Sha256::digest(&bytes));
     write_atomic(&config.out.join(WEIGHTS_FILE), &bytes)?;

@@ -232,6 +232,9 @@ fn the_same_seed_gives_the_same_model_and_a_warm_start_records_its_parent() {
     warm.init = Some(a.path().to_path_buf());
     warm.hidden = None;
     let report = train(&warm).unwrap();
+    // The optimiser continues: the parent's 3 epochs × 6 steps come first.
+    assert_eq!(report.initial_step, 18);
+    assert!(child.join("optimizer.safetensors").exists());
     let parent_mae = report
         .parent_val_mae
         .expect("the parent is scored on the same records");
