@@ -86,6 +86,10 @@ pub struct StatesConfig {
     /// `random` or `home-then-random`.
     #[serde(default)]
     pub policy: StatePolicy,
+    /// Most myopic tasks run from each sampled state before it is labelled (k uniform in
+    /// 0..=this, seeded by the state): 0 labels the sampled states themselves.
+    #[serde(default)]
+    pub sequence_tasks: u32,
 }
 
 /// A sweep: which environments, how many states of each, how to plan, how to shard.
@@ -318,6 +322,7 @@ impl SweepConfig {
                     env: env.clone(),
                     states: batch.to_vec(),
                     policy: self.states.policy,
+                    sequence_tasks: self.states.sequence_tasks,
                     planner: self.planner.clone(),
                 });
             }

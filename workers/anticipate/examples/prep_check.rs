@@ -1,6 +1,7 @@
 //! Does preparation on the learned estimator find states that are really better? For a few
 //! restaurants: V̂ and the exact V_AP of a random state and of its prepared state.
-//! `prep_check MODEL_DIR LAYOUTS.json ENVS STEPS`
+//! `prep_check MODEL_DIR LAYOUTS.json ENVS STEPS [WARMUP]`: with WARMUP, the state checked is
+//! the one a myopic robot leaves after WARMUP tasks of the distribution (a sequence state).
 use foresight_anticipate::prepare::{prepare, PrepareSettings};
 use foresight_anticipate::{Learned, Planning};
 use foresight_planner::heuristics::HeuristicKind;
@@ -12,6 +13,7 @@ fn main() {
     let model = foresight_gnn::Estimator::load(std::path::Path::new(&a[1])).unwrap();
     let layouts = restaurant::load_layouts(std::path::Path::new(&a[2])).unwrap();
     let (envs, steps): (u64, usize) = (a[3].parse().unwrap(), a[4].parse().unwrap());
+    let warmup: usize = a.get(5).map_or(0, |w| w.parse().unwrap());
     let config = SearchConfig {
         kind: SearchKind::WeightedAstar(2.0),
         heuristic: HeuristicKind::Ff,
@@ -30,8 +32,11 @@ fn main() {
             },
         )
         .unwrap();
-        let state = foresight_world::states::random_state(&env, seed).unwrap();
+        let mut state = foresight_world::states::random_state(&env, seed).unwrap();
         let mut p = Planning::new(env, config.clone(), false).unwrap();
+        for task in foresight_anticipate::evaluate::task_sequence(&p, warmup, seed) {
+            state = p.plan_task(&state, task).unwrap().end;
+        }
         let mut est = Learned::new(model.clone());
         let settings = PrepareSettings {
             steps,

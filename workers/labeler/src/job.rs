@@ -179,6 +179,10 @@ pub struct Job {
     pub states: Vec<StateSpec>,
     /// How states are sampled.
     pub policy: StatePolicy,
+    /// Most tasks a myopic robot does from the sampled state before it is labelled (0: label
+    /// the sampled state itself); see [`crate::label::sample_state`].
+    #[serde(default)]
+    pub sequence_tasks: u32,
     /// How tasks are planned.
     pub planner: PlannerSettings,
 }

@@ -188,15 +188,60 @@ pub fn sample_state(
     states::random_state(env, spec.seed).map_err(|e| e.to_string())
 }
 
+/// The state a myopic robot leaves after k tasks drawn from P(τ), k uniform in 0..=`most`,
+/// both seeded by the state's seed: states like those a robot meets while it works (the
+/// estimator is queried on such states during evaluation; uniformly random states alone are
+/// far worse than them, docs/RESULTS.md). The error names the task that failed.
+fn after_myopic_tasks(
+    p: &mut Prepared,
+    state: &State,
+    spec: &StateSpec,
+    most: u32,
+    config: &SearchConfig,
+    portfolio: bool,
+) -> Result<State, (String, String)> {
+    use rand::Rng;
+    let mut rng = foresight_world::rng::derived_rng(spec.seed, &["sequence"]);
+    let tasks = rng.random_range(0..=most);
+    let mut bits = p.planner.search_state(&p.env, state);
+    for _ in 0..tasks {
+        let u: f64 = rng.random();
+        let mut acc = 0.0;
+        let mut task = p.probabilities.len() - 1;
+        for (i, q) in p.probabilities.iter().enumerate() {
+            acc += q;
+            if u < acc {
+                task = i;
+                break;
+            }
+        }
+        let (outcome, _) = if portfolio {
+            optimal_portfolio(&p.planner.task, &bits, &p.goals[task], config)
+        } else {
+            search(&p.planner.task, &bits, &p.goals[task], config)
+        };
+        let id = p.env.tasks.tasks[task].task.id.clone();
+        match outcome {
+            Outcome::Solved { plan, .. } => bits = p.planner.apply(&bits, &plan),
+            other => return Err((id, format!("sequence task not solved: {other:?}"))),
+        }
+    }
+    Ok(p.planner.decode(&p.env, &bits))
+}
+
 fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, JobFailure> {
     let failure = |task_id: Option<String>, reason: String| JobFailure {
         state_id: Some(spec.state_id),
         task_id,
         reason,
     };
-    let state = sample_state(&p.env, job.policy, spec).map_err(|r| failure(None, r))?;
-    let init = p.planner.search_state(&p.env, &state);
     let (config, portfolio) = search_config(&job.planner);
+    let mut state = sample_state(&p.env, job.policy, spec).map_err(|r| failure(None, r))?;
+    if job.sequence_tasks > 0 {
+        state = after_myopic_tasks(p, &state, spec, job.sequence_tasks, &config, portfolio)
+            .map_err(|(task, r)| failure(Some(task), r))?;
+    }
+    let init = p.planner.search_state(&p.env, &state);
     let mut tasks = Vec::with_capacity(p.goals.len());
     for (i, goal) in p.goals.iter().enumerate() {
         let task_id = &p.env.tasks.tasks[i].task.id;
@@ -271,6 +316,7 @@ mod tests {
                 })
                 .collect(),
             policy: StatePolicy::Random,
+            sequence_tasks: 0,
             planner: PlannerSettings::default(),
         }
     }
@@ -351,5 +397,30 @@ mod tests {
         let r = Labeler::new().run(&j);
         let env = r.environment.unwrap();
         assert_eq!(r.records[0].state, states::initial_state(&env).unwrap());
+    }
+
+    #[test]
+    fn sequence_states_are_reproducible_and_better_than_random_ones() {
+        let random = Labeler::new().run(&job(restaurant(1), 6));
+        let mut j = job(restaurant(1), 6);
+        j.sequence_tasks = 20;
+        let a = Labeler::new().run(&j);
+        let b = Labeler::new().run(&j);
+        assert!(a.failures.is_empty(), "{:?}", a.failures);
+        assert_eq!(a.records, b.records);
+        let env = a.environment.clone().unwrap();
+        let moved = a
+            .records
+            .iter()
+            .filter(|r| r.state != states::random_state(&env, r.id.state_seed).unwrap())
+            .count();
+        assert!(moved >= 4, "{moved} of 6 states moved on from the random one");
+        let mean = |r: &JobResult| r.records.iter().map(|x| x.label).sum::<f64>() / 6.0;
+        assert!(
+            mean(&a) < mean(&random),
+            "sequence {} vs random {}",
+            mean(&a),
+            mean(&random)
+        );
     }
 }

@@ -51,6 +51,7 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
             seed: 9,
         }],
         policy: StatePolicy::Random,
+        sequence_tasks: 0,
         planner: PlannerSettings::default(),
     };
     let pending = ipc::send_job(&client, &job).unwrap();
