@@ -414,7 +414,10 @@ mod tests {
             .iter()
             .filter(|r| r.state != states::random_state(&env, r.id.state_seed).unwrap())
             .count();
-        assert!(moved >= 4, "{moved} of 6 states moved on from the random one");
+        assert!(
+            moved >= 4,
+            "{moved} of 6 states moved on from the random one"
+        );
         let mean = |r: &JobResult| r.records.iter().map(|x| x.label).sum::<f64>() / 6.0;
         assert!(
             mean(&a) < mean(&random),

@@ -36,35 +36,49 @@ pub fn initial_state(env: &Environment) -> Option<State> {
     })
 }
 
-/// A random state of `env` drawn from `seed`.
+/// A random state of `env` drawn from `seed`: each object at a random allowed container with
+/// room left. When every allowed container of an object is already full, earlier objects are
+/// moved along an augmenting path (as in bipartite matching) to make room, so a state is
+/// found whenever the capacities admit one (a greedy draw alone can box in an object with few
+/// allowed containers, e.g. a statue in a large home).
 pub fn random_state(env: &Environment, seed: u64) -> Result<State> {
     let mut rng = derived_rng(seed, &["state", &env.id]);
     let mut load = vec![0u32; env.containers.len()];
+    let mut placed: Vec<usize> = Vec::with_capacity(env.objects.len());
+    let has_room =
+        |load: &[u32], c: usize| env.containers[c].capacity.is_none_or(|cap| load[c] < cap);
     let mut objects = Vec::with_capacity(env.objects.len());
-    for o in &env.objects {
+    for (oi, o) in env.objects.iter().enumerate() {
         let open: Vec<usize> = o
             .allowed_containers
             .iter()
             .copied()
-            .filter(|&c| env.containers[c].capacity.is_none_or(|cap| load[c] < cap))
+            .filter(|&c| has_room(&load, c))
             .collect();
-        if open.is_empty() {
-            return Err(WorldError::Generation(format!(
-                "object {} has no allowed container with room left",
-                o.id
-            )));
-        }
-        let c = open[rng.random_range(0..open.len())];
+        let c = if open.is_empty() {
+            make_room(env, oi, &mut placed, &mut load).ok_or_else(|| {
+                WorldError::Generation(format!(
+                    "object {} has no allowed container with room left, even after moving others",
+                    o.id
+                ))
+            })?
+        } else {
+            open[rng.random_range(0..open.len())]
+        };
         load[c] += 1;
+        placed.push(c);
         let restaurant = env.domain == Domain::Restaurant;
         let dirty = restaurant && o.attributes.washable && rng.random_bool(DIRTY_PROBABILITY);
         let filled_with = (restaurant && o.attributes.jar && rng.random_bool(JAR_FULL_PROBABILITY))
             .then_some(Contents::Water);
         objects.push(ObjectState {
-            location: ObjectLocation::In(c),
+            location: ObjectLocation::In(0),
             dirty,
             filled_with,
         });
+    }
+    for (state, &c) in objects.iter_mut().zip(&placed) {
+        state.location = ObjectLocation::In(c);
     }
     Ok(State {
         schema_version: SCHEMA_VERSION,
@@ -73,4 +87,54 @@ pub fn random_state(env: &Environment, seed: u64) -> Result<State> {
         robot: Location::Start,
         holding: None,
     })
+}
+
+/// Frees a place for object `object` (all of whose allowed containers are full): a
+/// breadth-first search from its containers over "an object there could move to another of
+/// its allowed containers" until one with room; the objects along the path move one step.
+/// Returns the container freed for `object` (its load not yet counted), or `None` when the
+/// capacities admit no placement. `placed[p]` is object p's container, for p < `object`.
+fn make_room(
+    env: &Environment,
+    object: usize,
+    placed: &mut [usize],
+    load: &mut [u32],
+) -> Option<usize> {
+    let has_room = |c: usize| env.containers[c].capacity.is_none_or(|cap| load[c] < cap);
+    // reached[c] = (container it was reached from, object that would move from there to c).
+    let mut reached: Vec<Option<(usize, usize)>> = vec![None; env.containers.len()];
+    let mut queue = std::collections::VecDeque::new();
+    const ROOT: usize = usize::MAX;
+    for &c in &env.objects[object].allowed_containers {
+        if reached[c].is_none() {
+            reached[c] = Some((ROOT, ROOT));
+            queue.push_back(c);
+        }
+    }
+    while let Some(c) = queue.pop_front() {
+        for p in (0..placed.len()).filter(|&p| placed[p] == c) {
+            for &next in &env.objects[p].allowed_containers {
+                if reached[next].is_some() {
+                    continue;
+                }
+                reached[next] = Some((c, p));
+                if has_room(next) {
+                    // Walk back: each object on the path moves one container forward.
+                    let mut at = next;
+                    loop {
+                        let (from, mover) = reached[at].expect("on the path");
+                        if from == ROOT {
+                            return Some(at);
+                        }
+                        placed[mover] = at;
+                        load[at] += 1;
+                        load[from] -= 1;
+                        at = from;
+                    }
+                }
+                queue.push_back(next);
+            }
+        }
+    }
+    None
 }

@@ -251,3 +251,37 @@ fn initial_state_satisfies_put_back_and_random_states_vary() {
     let p = dirty as f64 / washable as f64;
     assert!((0.42..0.58).contains(&p), "dirty fraction {p}");
 }
+
+/// Random states of many homes: every object placed at an allowed container, capacities kept.
+/// A greedy draw alone failed on some homes (a statue boxed in by earlier objects: found by a
+/// random property-test run in CI; one-room home 554330 failed for 10 of 50 state seeds, its
+/// pillows boxed in); random states now move earlier objects to make room.
+#[test]
+fn random_states_place_every_object_of_many_homes() {
+    let homes = (0..30u64)
+        .map(|s| (s, 1 + (s % 14) as u32))
+        .chain([(554_330, 1)]);
+    for (seed, rooms) in homes {
+        let env = home::generate(seed, HomeSettings { rooms: Some(rooms) }).unwrap();
+        for state_seed in 0..50u64 {
+            let s = states::random_state(&env, state_seed)
+                .unwrap_or_else(|e| panic!("home {seed}, state {state_seed}: {e}"));
+            s.validate(&env).unwrap();
+            let mut load = vec![0u32; env.containers.len()];
+            for (o, os) in env.objects.iter().zip(&s.objects) {
+                let ObjectLocation::In(c) = os.location else {
+                    panic!("held")
+                };
+                assert!(o.allowed_containers.contains(&c), "{} not allowed", o.id);
+                load[c] += 1;
+            }
+            for (c, l) in env.containers.iter().zip(&load) {
+                assert!(
+                    c.capacity.is_none_or(|cap| *l <= cap),
+                    "{} over capacity",
+                    c.id
+                );
+            }
+        }
+    }
+}
