@@ -14,9 +14,9 @@ export FORESIGHT_PYTHON
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 # Property tests draw from a fixed seed so that CI is reproducible (override to explore:
-# PROPTEST_RNG_SEED=N scripts/test.sh). A random run found a home whose random state cannot
-# place every statue (Generation: "object Statue|1|0 has no allowed container with room
-# left"): a latent world-model bug, recorded in the closing note, not fixed yet.
+# PROPTEST_RNG_SEED=N scripts/test.sh). A random run once found a home whose random state
+# could not place a statue; fixed (random states make room along an augmenting path) with a
+# regression test in workers/world/tests/properties.rs.
 export PROPTEST_RNG_SEED=${PROPTEST_RNG_SEED:-20261215}
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -q -- -D warnings

@@ -70,13 +70,32 @@ pub struct HomeConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProcthorConfig {
-    /// A `.json`, `.jsonl` or `.jsonl.gz` file (relative to the config file).
-    pub file: PathBuf,
-    /// The houses to use (line numbers of a `.jsonl`).
+    /// A `.json`, `.jsonl` or `.jsonl.gz` file (relative to the config file); exclusive with
+    /// `files`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+    /// The houses to use (line numbers of `file`'s `.jsonl`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub indices: Vec<usize>,
+    /// One-house `.json` files (relative to the config file), each used whole; exclusive
+    /// with `file`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub files: Vec<PathBuf>,
     /// Seed of the houses' task distributions.
     #[serde(default)]
     pub task_seed: u64,
+    /// Environments per house, with task seeds `task_seed`, `task_seed + 1`, ...: one house
+    /// under several task distributions (the 20 shared houses are few to train on).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub task_seeds: u32,
+}
+
+fn is_one(n: &u32) -> bool {
+    *n == 1
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 /// State sampling.
@@ -88,7 +107,7 @@ pub struct StatesConfig {
     pub policy: StatePolicy,
     /// Most myopic tasks run from each sampled state before it is labelled (k uniform in
     /// 0..=this, seeded by the state): 0 labels the sampled states themselves.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub sequence_tasks: u32,
 }
 
@@ -166,7 +185,8 @@ impl SweepConfig {
         };
         c.env_files.iter_mut().for_each(resolve);
         if let Some(p) = &mut c.procthor {
-            resolve(&mut p.file);
+            p.file.iter_mut().for_each(resolve);
+            p.files.iter_mut().for_each(resolve);
         }
         if let Some(r) = &mut c.restaurant {
             if let Some(l) = &mut r.layouts {
@@ -208,8 +228,22 @@ impl SweepConfig {
             return Err("envs = 0: at least one environment".into());
         }
         if let Some(p) = &self.procthor {
-            if p.indices.is_empty() {
-                return Err("procthor.indices is empty".into());
+            match (&p.file, p.files.is_empty()) {
+                (Some(_), true) if p.indices.is_empty() => {
+                    return Err("procthor.indices is empty".into())
+                }
+                (Some(_), true) => {}
+                (None, false) if !p.indices.is_empty() => {
+                    return Err("procthor.indices go with procthor.file, not files".into())
+                }
+                (None, false) => {}
+                (None, true) => return Err("[procthor] needs file (with indices) or files".into()),
+                (Some(_), false) => {
+                    return Err("procthor.file and procthor.files are exclusive".into())
+                }
+            }
+            if p.task_seeds == 0 {
+                return Err("procthor.task_seeds = 0: at least one".into());
             }
             if self.domain != Domain::Home {
                 return Err("[procthor] houses are homes: set domain = \"home\"".into());
@@ -286,13 +320,18 @@ impl SweepConfig {
                 .collect();
         }
         if let Some(p) = &self.procthor {
-            return p
-                .indices
-                .iter()
-                .map(|&index| EnvSpec::Procthor {
-                    path: p.file.clone(),
-                    index,
-                    task_seed: p.task_seed,
+            let houses: Vec<(PathBuf, usize)> = match &p.file {
+                Some(f) => p.indices.iter().map(|&i| (f.clone(), i)).collect(),
+                None => p.files.iter().map(|f| (f.clone(), 0)).collect(),
+            };
+            return houses
+                .into_iter()
+                .flat_map(|(path, index)| {
+                    (0..p.task_seeds as u64).map(move |k| EnvSpec::Procthor {
+                        path: path.clone(),
+                        index,
+                        task_seed: p.task_seed + k,
+                    })
                 })
                 .collect();
         }
@@ -400,6 +439,48 @@ mod tests {
         let c = parse("domain = \"home\"\nenv_files = [\"envs/a.json\"]\nstates_per_env = 1\n")
             .unwrap();
         assert_eq!(c.env_files[0], Path::new("/base/envs/a.json"));
+    }
+
+    #[test]
+    fn procthor_house_files_times_task_seeds() {
+        let head = "domain = \"home\"\nstates_per_env = 1\n[procthor]\n";
+        let c = parse(&format!(
+            "{head}files = [\"h/a.json\", \"h/b.json\"]\ntask_seed = 5\ntask_seeds = 2\n"
+        ))
+        .unwrap();
+        let envs = c.environments();
+        assert_eq!(envs.len(), 4);
+        assert_eq!(
+            envs[1],
+            EnvSpec::Procthor {
+                path: PathBuf::from("/base/h/a.json"),
+                index: 0,
+                task_seed: 6
+            }
+        );
+        assert!(matches!(&envs[2], EnvSpec::Procthor { path, .. } if path.ends_with("b.json")));
+        for (bad, says) in [
+            (
+                "files = [\"a.json\"]\nindices = [1]\n",
+                "go with procthor.file",
+            ),
+            ("file = \"a.jsonl\"\nfiles = [\"a.json\"]\n", "exclusive"),
+            ("file = \"a.jsonl\"\n", "indices is empty"),
+            ("task_seed = 1\n", "needs file"),
+            ("files = [\"a.json\"]\ntask_seeds = 0\n", "task_seeds = 0"),
+        ] {
+            let e = parse(&format!("{head}{bad}")).unwrap_err();
+            assert!(e.message.contains(says), "{bad}: {}", e.message);
+        }
+        // A config without the new keys keeps its dataset JSON (runs made before can resume).
+        let old = parse(&format!("{head}file = \"x.jsonl\"\nindices = [0]\n")).unwrap();
+        let json = old.dataset_json().to_string();
+        assert!(
+            !json.contains("task_seeds")
+                && !json.contains("\"files\"")
+                && !json.contains("sequence_tasks"),
+            "{json}"
+        );
     }
 
     #[test]
