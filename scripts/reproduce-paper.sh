@@ -23,29 +23,56 @@ out=runs/paper
 mkdir -p "$out"
 started=$(date +%s)
 
-sweep() { # domain, config lines...
-  local domain=$1; shift
-  local cfg="$out/$domain-sweep.toml"
+sweep() { # name, config lines...
+  local name=$1; shift
+  local cfg="$out/$name-sweep.toml"
   printf '%s\n' "$@" > "$cfg"
-  "$bin/foresight" sweep --config "$cfg" --out "$out/$domain-data" \
-    $([ -f "$out/$domain-data/manifest.json" ] && echo --resume) || [ $? -eq 40 ]
+  "$bin/foresight" sweep --config "$cfg" --out "$out/$name-data" \
+    $([ -f "$out/$name-data/manifest.json" ] && echo --resume) || [ $? -eq 40 ]
 }
+planner=('[planner]' 'search = "wastar"' 'heuristic = "ff"' 'weight = 2.0' 'timeout_s = 10.0')
+# Half the states uniformly random (reference.md), half the states a myopic robot leaves after
+# 0-40 tasks: the estimator is queried on the latter during evaluation, and a model trained on
+# random states alone misjudges them (docs/RESULTS.md).
+half=$(( (states + 1) / 2 ))
+layouts="layouts = \"$PWD/../shared/data/restaurant/layouts.json\""
 sweep restaurant 'sweep_id = "paper-restaurant"' 'domain = "restaurant"' 'seed = 2024' \
-  "envs = $(( (states + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
-  'shard_records = 500' '[restaurant]' "layouts = \"$PWD/../shared/data/restaurant/layouts.json\"" \
-  '[planner]' 'search = "wastar"' 'heuristic = "ff"' 'weight = 2.0' 'timeout_s = 10.0'
-sweep home 'sweep_id = "paper-home"' 'domain = "home"' 'seed = 2024' \
-  "envs = $(( (states + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
-  'shard_records = 500' '[planner]' 'search = "wastar"' 'heuristic = "ff"' 'weight = 2.0' \
-  'timeout_s = 10.0'
+  "envs = $(( (half + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
+  'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}"
+sweep restaurant-seq 'sweep_id = "paper-restaurant-seq"' 'domain = "restaurant"' 'seed = 2025' \
+  "envs = $(( (half + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
+  'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}" '[states]' 'sequence_tasks = 40'
+# Homes: the 20 shared ProcTHOR houses, 0-9 for training (each under several task
+# distributions), 10-19 for evaluation.
+houses=../shared/data/procthor/houses
+train_files=$(for i in 0 1 2 3 4 5 6 7 8 9; do printf '"%s",' "$PWD/$houses/house_$i.json"; done)
+task_seeds=$(( (half + 249) / 250 ))   # 10 houses x 25 states per task seed
+for kind in home home-seq; do
+  extra=(); [ $kind = home-seq ] && extra=('[states]' 'sequence_tasks = 40')
+  sweep $kind "sweep_id = \"paper-$kind\"" 'domain = "home"' 'seed = 2024' \
+    'states_per_env = 25' 'states_per_job = 25' 'shard_records = 500' \
+    '[procthor]' "files = [${train_files%,}]" "task_seeds = $task_seeds" \
+    "task_seed = $([ $kind = home ] && echo 0 || echo 1000)" "${planner[@]}" "${extra[@]}"
+done
+mkdir -p "$out/procthor-test"
+for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-test/"; done
 
+# Two training seeds per domain, the one with the lower held-out error kept: training
+# sometimes settles on a plateau (seed 0 on the 10,000 mixed restaurant states: 14.4% held-out
+# error; seed 1: 4.75%, docs/BENCHMARKS.md).
 for domain in restaurant home; do
-  [ -f "$out/$domain-model/model.json" ] || "$bin/foresight-train" --data "$out/$domain-data" \
-    --out "$out/$domain-model" --epochs "$epochs" --step-size 2500 --threads "$workers"
+  [ -f "$out/$domain-model/model.json" ] && continue
+  for seed in 0 1; do
+    [ -f "$out/$domain-model-s$seed/model.json" ] || "$bin/foresight-train" \
+      --data "$out/$domain-data" --data "$out/$domain-seq-data" --out "$out/$domain-model-s$seed" \
+      --epochs "$epochs" --step-size 5000 --seed $seed --threads "$workers"
+  done
+  best=$(python3 -c 'import json,sys; print(min(sys.argv[1:], key=lambda d: json.load(open(d + "/model.json"))["metrics"]["val_mae"]))' "$out/$domain-model-s0" "$out/$domain-model-s1")
+  cp -r "$best" "$out/$domain-model"
 done
 
 src_restaurant=(--layouts ../shared/data/restaurant/layouts.json)
-src_home=(--procthor ../shared/data/procthor/houses)
+src_home=(--procthor "$out/procthor-test")
 for domain in restaurant home; do
   src="src_$domain[@]"
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$envs" \

@@ -1,6 +1,6 @@
 //! Does preparation on the learned estimator find states that are really better? For a few
 //! restaurants: V̂ and the exact V_AP of a random state and of its prepared state.
-//! `prep_check MODEL_DIR LAYOUTS.json ENVS STEPS [WARMUP]`: with WARMUP, the state checked is
+//! `prep_check MODEL_DIR|oracle LAYOUTS.json ENVS STEPS [WARMUP [FIRST_ENV]]`: with WARMUP, the state checked is
 //! the one a myopic robot leaves after WARMUP tasks of the distribution (a sequence state).
 use foresight_anticipate::prepare::{prepare, PrepareSettings};
 use foresight_anticipate::{Learned, Planning};
@@ -10,10 +10,13 @@ use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let model = foresight_gnn::Estimator::load(std::path::Path::new(&a[1])).unwrap();
+    // MODEL_DIR `oracle`: anneal on the exact V_AP (slow: every task planned per step).
+    let model = (a[1] != "oracle")
+        .then(|| foresight_gnn::Estimator::load(std::path::Path::new(&a[1])).unwrap());
     let layouts = restaurant::load_layouts(std::path::Path::new(&a[2])).unwrap();
     let (envs, steps): (u64, usize) = (a[3].parse().unwrap(), a[4].parse().unwrap());
     let warmup: usize = a.get(5).map_or(0, |w| w.parse().unwrap());
+    let first: u64 = a.get(6).map_or(0, |w| w.parse().unwrap());
     let config = SearchConfig {
         kind: SearchKind::WeightedAstar(2.0),
         heuristic: HeuristicKind::Ff,
@@ -22,7 +25,7 @@ fn main() {
         ..Default::default()
     };
     println!("env  V^(start) V(start)  V^(prep) V(prep)  prep_cost");
-    for seed in 0..envs {
+    for seed in first..first + envs {
         let env = restaurant::generate(
             1000 + seed,
             RestaurantSettings::default(),
@@ -37,13 +40,18 @@ fn main() {
         for task in foresight_anticipate::evaluate::task_sequence(&p, warmup, seed) {
             state = p.plan_task(&state, task).unwrap().end;
         }
-        let mut est = Learned::new(model.clone());
+        let mut learned = model.clone().map(Learned::new);
+        let mut oracle = foresight_anticipate::Oracle;
+        let est: &mut dyn foresight_anticipate::CostEstimator = match &mut learned {
+            Some(l) => l,
+            None => &mut oracle,
+        };
         let settings = PrepareSettings {
             steps,
             seed,
             ..Default::default()
         };
-        let prep = prepare(&mut p, &mut est, &state, &settings).unwrap();
+        let prep = prepare(&mut p, est, &state, &settings).unwrap();
         let v_start = p.exact_value(&state).unwrap();
         let v_prep = p.exact_value(&prep.plan.end).unwrap();
         println!(
