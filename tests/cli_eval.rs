@@ -1,12 +1,14 @@
 //! `foresight eval` through the real binary: the outputs (Parquet read back with pyarrow,
-//! summary.json's contract, summary.md, the plot), the same executions for any worker count,
-//! and clear errors for bad flags and missing models.
+//! summary.json's contract, summary.md, the plot), the same executions for any worker count
+//! and when a worker process is killed mid-run, and clear errors for bad flags and missing
+//! models.
 mod common;
-use common::foresight;
+use common::{foresight, kill9, workers_of};
 use std::path::Path;
+use std::time::{Duration, Instant};
 
-fn eval(out: &Path, workers: &str) -> std::process::Output {
-    foresight([
+fn eval_args(out: &Path, workers: &str) -> Vec<String> {
+    [
         "eval",
         "--domain",
         "restaurant",
@@ -22,7 +24,35 @@ fn eval(out: &Path, workers: &str) -> std::process::Output {
         workers,
         "--out",
         out.to_str().unwrap(),
-    ])
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+fn eval(out: &Path, workers: &str) -> std::process::Output {
+    foresight(eval_args(out, workers))
+}
+
+/// Runs the evaluation with `workers` worker processes and SIGKILLs one of them as soon as
+/// they are up; returns the output and whether a worker was killed.
+fn eval_killing_a_worker(out: &Path, workers: &str) -> (std::process::Output, bool) {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
+        .args(eval_args(out, workers))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(300);
+    let mut killed = false;
+    while !killed && child.try_wait().unwrap().is_none() && Instant::now() < deadline {
+        if let Some(&pid) = workers_of(child.id()).first() {
+            std::thread::sleep(Duration::from_millis(200));
+            kill9(pid);
+            killed = true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    (child.wait_with_output().unwrap(), killed)
 }
 
 /// (approach, env, index, task, cost) rows of an executions file, via pyarrow.
@@ -53,12 +83,14 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
         "{}",
         String::from_utf8_lossy(&ra.stderr)
     );
-    let rb = eval(&b, "2");
+    // Two worker processes, one of them killed: it is restarted and its job redone.
+    let (rb, killed) = eval_killing_a_worker(&b, "2");
     assert!(
         rb.status.success(),
         "{}",
         String::from_utf8_lossy(&rb.stderr)
     );
+    assert!(killed, "the evaluation ran no worker processes");
     let (xa, xb) = (
         rows(&a.join("executions.parquet")),
         rows(&b.join("executions.parquet")),
@@ -68,7 +100,10 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
         2 * 2 * 2,
         "2 approaches × 2 environments × 2 tasks"
     );
-    assert_eq!(xa, xb, "the same executions with 1 and 2 workers");
+    assert_eq!(
+        xa, xb,
+        "the same executions with 1 worker and with 2 workers, one killed"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
     for name in ["myopic", "oracle-anticipatory"] {

@@ -2,7 +2,7 @@
 //! real `foresight-worker` processes over iceoryx2, real files read back by pyarrow and mcap.
 mod common;
 
-use common::{foresight, json_file, ok, s};
+use common::{foresight, json_file, kill9, ok, s, workers_of};
 use foresight_shards::manifest::Manifest;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -102,36 +102,6 @@ fn python_json(script: &str, files: &[PathBuf]) -> Vec<serde_json::Value> {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect()
-}
-
-/// Pids of the `foresight-worker` children of `parent`.
-fn workers_of(parent: u32) -> Vec<u32> {
-    let mut pids = Vec::new();
-    for e in std::fs::read_dir("/proc").unwrap().flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else {
-            continue;
-        };
-        let Some(close) = stat.rfind(')') else {
-            continue;
-        };
-        let comm = &stat[stat.find('(').unwrap_or(0) + 1..close];
-        let ppid: u32 = stat[close + 2..]
-            .split_whitespace()
-            .nth(1)
-            .and_then(|p| p.parse().ok())
-            .unwrap_or(0);
-        if ppid == parent && comm.starts_with("foresight-work") {
-            pids.push(pid);
-        }
-    }
-    pids
-}
-
-fn kill9(pid: u32) {
-    let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
 }
 
 fn spawn_sweep(cfg: &Path, out: &Path, extra: &[&str]) -> std::process::Child {

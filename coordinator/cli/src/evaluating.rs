@@ -44,6 +44,16 @@ pub fn eval(a: EvalArgs) -> Outcome {
     if !a.timeout.is_finite() || a.timeout <= 0.0 {
         return Err(usage("--timeout must be positive".into()));
     }
+    let worker_exe = foresight_sweep::run::default_worker_exe();
+    if !worker_exe.is_file() {
+        return Err(fail(
+            ExitCode::Worker,
+            anyhow!(
+                "worker executable {} not found (build the workspace, or set FORESIGHT_WORKER)",
+                worker_exe.display()
+            ),
+        ));
+    }
     let options = EvalOptions {
         domain,
         model: a.model,
@@ -56,6 +66,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
         workers: a.workers,
         source,
         out: a.out.clone(),
+        worker_exe: Some(worker_exe),
         sequence: SequenceSettings {
             anticipatory: AnticipatorySettings {
                 samples: a.samples,
@@ -72,6 +83,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
     let summary = run(&options).map_err(|e| match e {
         EvalError::Input(_) => fail(ExitCode::BadInput, e),
         EvalError::Output { .. } => fail(ExitCode::Output, e),
+        EvalError::Workers(_) => fail(ExitCode::Worker, e),
     })?;
     print!("{}", foresight_evaluate::summary::markdown(&summary));
     println!("outputs in {}", a.out.display());

@@ -3,23 +3,23 @@
 //! same ones; the outputs are `executions.parquet`, `summary.json`, `summary.md` and
 //! `cost_by_index.png` (average cost per task against its index in the sequence).
 //!
-//! Environments run in parallel on a thread pool of `workers` threads (each environment is
-//! grounded once and runs every approach); the results do not depend on the worker count.
+//! Each environment is one job (grounded once, every approach run in it): on the pipeline's
+//! planner worker processes (`foresight-worker` over iceoryx2, restarted when they die) when
+//! a worker executable is given, else on a thread pool in this process. The results depend
+//! on neither the worker count nor where the jobs ran.
 #![deny(missing_docs)]
 
 pub mod outputs;
 pub mod summary;
 
+pub mod workers;
+
 use foresight_anticipate::evaluate::{
-    run_sequence, task_sequence, Approach, Execution, SequenceSettings,
+    run_environment, Approach, EnvironmentJob, Execution, SequenceSettings,
 };
-use foresight_anticipate::{Learned, Planning};
-use foresight_planner::heuristics::HeuristicKind;
-use foresight_planner::search::{SearchConfig, SearchKind};
 use foresight_schema::{Domain, Environment};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 /// Why an evaluation could not run.
 #[derive(Debug, thiserror::Error)]
@@ -35,6 +35,9 @@ pub enum EvalError {
         /// Why.
         message: String,
     },
+    /// The worker processes could not be started or kept running.
+    #[error("workers: {0}")]
+    Workers(String),
 }
 
 /// Where environments come from.
@@ -71,6 +74,9 @@ pub struct EvalOptions {
     pub source: Source,
     /// Output directory.
     pub out: PathBuf,
+    /// The planner worker executable (`foresight-worker`): jobs run on that many worker
+    /// processes; `None` runs them on threads of this process.
+    pub worker_exe: Option<PathBuf>,
     /// Algorithm 1 and preparation knobs.
     pub sequence: SequenceSettings,
     /// Planner time limit per task, seconds.
@@ -192,65 +198,68 @@ pub fn run(o: &EvalOptions) -> Result<summary::Summary, EvalError> {
         )
         .expect("valid template"),
     );
-    let config = SearchConfig {
-        kind: SearchKind::WeightedAstar(2.0),
-        heuristic: HeuristicKind::Ff,
-        preferred_operators: true,
-        time_limit: Some(Duration::from_secs_f64(o.timeout_s)),
-        memory_limit: Some(2 << 30),
-        ..Default::default()
-    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.workers.max(1))
         .build()
         .map_err(|e| EvalError::Input(e.to_string()))?;
-    let results: Vec<EnvResult> = pool.install(|| {
+    // Environments are built here (in parallel: generation costs tens of milliseconds each),
+    // so that an environment that cannot be built fails before any job is sent.
+    let jobs: Vec<Result<EnvironmentJob, String>> = pool.install(|| {
         (0..o.envs)
             .into_par_iter()
             .map(|i| {
-                let env = match environment(o, i, &houses) {
-                    Ok(e) => e,
-                    Err(reason) => {
-                        return EnvResult {
-                            env_index: i,
-                            env_id: format!("#{i}"),
-                            executions: Err(reason),
-                        }
-                    }
-                };
-                let env_id = env.id.clone();
-                let run = || -> Result<Vec<Execution>, String> {
-                    let initial =
-                        foresight_world::states::random_state(&env, derive(o.seed, "state", i))
-                            .map_err(|e| e.to_string())?;
-                    let mut planning = Planning::new(env.clone(), config.clone(), false)
-                        .map_err(|e| e.to_string())?;
-                    let tasks = task_sequence(&planning, o.seq_len, derive(o.seed, "tasks", i));
-                    let mut learned = model.clone().map(Learned::new);
-                    let mut all = Vec::new();
-                    for &a in &o.approaches {
-                        let est = learned
-                            .as_mut()
-                            .map(|l| l as &mut dyn foresight_anticipate::CostEstimator);
-                        let mut settings = o.sequence.clone();
-                        settings.anticipatory.seed = derive(o.seed, "anticipate", i);
-                        settings.prepare.seed = derive(o.seed, "prepare", i);
-                        all.extend(
-                            run_sequence(&mut planning, est, a, &initial, &tasks, &settings)
-                                .map_err(|e| format!("{}: {e}", a.as_str()))?,
-                        );
-                        bar.inc(1);
-                    }
-                    Ok(all)
-                };
-                EnvResult {
-                    env_index: i,
-                    env_id,
-                    executions: run(),
-                }
+                let mut settings = o.sequence.clone();
+                settings.anticipatory.seed = derive(o.seed, "anticipate", i);
+                settings.prepare.seed = derive(o.seed, "prepare", i);
+                environment(o, i, &houses).map(|env| EnvironmentJob {
+                    index: i,
+                    env,
+                    state_seed: derive(o.seed, "state", i),
+                    tasks_seed: derive(o.seed, "tasks", i),
+                    seq_len: o.seq_len,
+                    approaches: o.approaches.clone(),
+                    settings,
+                    timeout_s: o.timeout_s,
+                    // Absolute: worker processes need not share this one's directory.
+                    model: o
+                        .model
+                        .as_ref()
+                        .map(|m| m.canonicalize().unwrap_or(m.clone())),
+                })
             })
             .collect()
     });
+    let runnable: Vec<EnvironmentJob> = jobs.iter().filter_map(|j| j.clone().ok()).collect();
+    let mut outcomes: Vec<Result<Vec<Execution>, String>> = match &o.worker_exe {
+        Some(exe) => workers::run_jobs(exe, o.workers, &runnable, |_| {
+            bar.inc(o.approaches.len() as u64)
+        })?,
+        None => pool.install(|| {
+            runnable
+                .par_iter()
+                .map(|job| run_environment(job, model.as_ref(), || bar.inc(1)))
+                .collect()
+        }),
+    }
+    .into_iter()
+    .rev()
+    .collect();
+    let results: Vec<EnvResult> = jobs
+        .into_iter()
+        .enumerate()
+        .map(|(i, job)| match job {
+            Ok(job) => EnvResult {
+                env_index: i,
+                env_id: job.env.id.clone(),
+                executions: outcomes.pop().expect("one outcome per runnable job"),
+            },
+            Err(reason) => EnvResult {
+                env_index: i,
+                env_id: format!("#{i}"),
+                executions: Err(reason),
+            },
+        })
+        .collect();
     bar.finish_and_clear();
     let summary = summary::summarise(o, &results);
     outputs::write_all(&o.out, &results, &summary)?;

@@ -1,7 +1,6 @@
 //! Planner worker processes: spawning `foresight-worker`, one iceoryx2 job service each,
 //! noticing deaths (the child's exit status, so SIGKILL is seen at once) and restarting.
-use foresight_labeler::ipc::{self, Ipc, JobClient, JobService, PendingJob, Reply};
-use foresight_labeler::Job;
+use foresight_labeler::ipc::{self, Ipc, JobClient, JobService, PendingJob, Reply, Request};
 use iceoryx2::node::Node;
 use iceoryx2::prelude::PortFactory as _;
 use std::path::{Path, PathBuf};
@@ -150,19 +149,21 @@ impl Pool {
     /// up, and such a request is dropped): the slot stays idle and the job should be retried.
     /// A send that fails outright (the worker went away mid-send) kills the worker, so the
     /// next poll restarts it; after [`MAX_FAILED_STARTS`] such failures in a row the sweep stops.
-    pub fn send(&mut self, i: usize, position: usize, job: &Job) -> Result<bool, PoolError> {
+    pub fn send(
+        &mut self,
+        i: usize,
+        position: usize,
+        request: &Request,
+    ) -> Result<bool, PoolError> {
         let slot = &mut self.slots[i];
-        let pending = match ipc::send_job(&slot.client, job) {
+        let pending = match ipc::send_request(&slot.client, request) {
             Ok(p) => p,
             Err(e) => {
                 slot.failed_sends += 1;
                 if slot.failed_sends >= MAX_FAILED_STARTS {
                     return Err(e.into());
                 }
-                tracing::warn!(
-                    "sending job {} to worker {i} failed ({e}); restarting it",
-                    job.index
-                );
+                tracing::warn!("sending job {position} to worker {i} failed ({e}); restarting it");
                 let _ = slot.child.kill();
                 return Ok(false);
             }

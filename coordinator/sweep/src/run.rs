@@ -3,7 +3,7 @@
 use crate::config::{partition_jobs, SweepConfig};
 use crate::pool::{Event, Pool, PoolError};
 use crate::writer::ShardWriter;
-use foresight_labeler::ipc::Reply;
+use foresight_labeler::ipc::{Reply, Request};
 use foresight_labeler::{JobFailure, JobResult};
 use foresight_shards::manifest::{config_hash, Manifest, Partition, RunStats, MANIFEST_FILE};
 use foresight_shards::ShardError;
@@ -219,6 +219,10 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                                 jobs[position].index,
                                 format!("worker rejected the job: {reason}"),
                             ),
+                            Reply::Evaluated(_) => failed_job(
+                                jobs[position].index,
+                                "worker answered a labelling job with an evaluation".into(),
+                            ),
                         };
                         stats.labelling_s += result.micros as f64 / 1e6;
                         bar.inc(jobs[position].states.len() as u64);
@@ -254,7 +258,7 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                 if pool.is_idle(i) {
                     if let Some(p) = queue.pop_front() {
                         let t = Instant::now();
-                        if pool.send(i, p, &jobs[p])? {
+                        if pool.send(i, p, &Request::Label(jobs[p].clone()))? {
                             busy = true;
                         } else {
                             queue.push_front(p);

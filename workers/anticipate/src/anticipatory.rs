@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeSet;
 
 /// Knobs of the anticipatory search (defaults as reference.md).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AnticipatorySettings {
     /// Augmented tasks sampled by focused sampling per task.
     pub samples: usize,

@@ -5,13 +5,18 @@ use crate::anticipatory::{self, AnticipatorySettings};
 use crate::estimate::CostEstimator;
 use crate::planning::{PlanError, Planning};
 use crate::prepare::{prepare, PrepareSettings};
-use foresight_schema::State;
+use foresight_planner::heuristics::HeuristicKind;
+use foresight_planner::search::{SearchConfig, SearchKind};
+use foresight_schema::{Environment, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
 /// The approaches compared (the paper's four plus the oracle).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum Approach {
     /// The plan of the current task only.
     Myopic,
@@ -61,7 +66,7 @@ impl Approach {
 }
 
 /// One task execution.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Execution {
     /// The approach.
     pub approach: Approach,
@@ -82,7 +87,7 @@ pub struct Execution {
 }
 
 /// Settings of a sequence run.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SequenceSettings {
     /// Algorithm 1's knobs.
     pub anticipatory: AnticipatorySettings,
@@ -106,6 +111,69 @@ pub fn task_sequence(planning: &Planning, len: usize, seed: u64) -> Vec<usize> {
             planning.probabilities.len() - 1
         })
         .collect()
+}
+
+/// One environment's share of an evaluation, the unit of work a worker process runs: every
+/// approach over the same initial state and task sequence (both drawn here from the seeds).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnvironmentJob {
+    /// Position of the environment in the evaluation.
+    pub index: usize,
+    /// The environment.
+    pub env: Environment,
+    /// Seed of the random initial state.
+    pub state_seed: u64,
+    /// Seed of the task sequence.
+    pub tasks_seed: u64,
+    /// Tasks per sequence.
+    pub seq_len: usize,
+    /// The approaches, in order.
+    pub approaches: Vec<Approach>,
+    /// Algorithm 1 and preparation knobs (their seeds included).
+    pub settings: SequenceSettings,
+    /// Planner time limit per task, seconds.
+    pub timeout_s: f64,
+    /// The trained model's directory (the learned approaches need it).
+    pub model: Option<std::path::PathBuf>,
+}
+
+/// The planner every approach uses: weighted A* (w = 2) + FF with preferred operators, the
+/// labels' configuration, with a time limit per task and a 2 GiB state-memory cap.
+pub fn evaluation_search(timeout_s: f64) -> SearchConfig {
+    SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        time_limit: Some(std::time::Duration::from_secs_f64(timeout_s)),
+        memory_limit: Some(2 << 30),
+        ..Default::default()
+    }
+}
+
+/// Runs an environment job with `model` (loaded from `job.model` by the caller, who may keep
+/// it for the next job); `after_each` is called once per approach finished (progress). The
+/// error names the approach that failed.
+pub fn run_environment(
+    job: &EnvironmentJob,
+    model: Option<&foresight_gnn::Estimator>,
+    mut after_each: impl FnMut(),
+) -> Result<Vec<Execution>, String> {
+    let initial = foresight_world::states::random_state(&job.env, job.state_seed)
+        .map_err(|e| e.to_string())?;
+    let mut planning = Planning::new(job.env.clone(), evaluation_search(job.timeout_s), false)
+        .map_err(|e| e.to_string())?;
+    let tasks = task_sequence(&planning, job.seq_len, job.tasks_seed);
+    let mut learned = model.cloned().map(crate::Learned::new);
+    let mut all = Vec::new();
+    for &a in &job.approaches {
+        let est = learned.as_mut().map(|l| l as &mut dyn CostEstimator);
+        all.extend(
+            run_sequence(&mut planning, est, a, &initial, &tasks, &job.settings)
+                .map_err(|e| format!("{}: {e}", a.as_str()))?,
+        );
+        after_each();
+    }
+    Ok(all)
 }
 
 /// Runs `approach` over `tasks` from `initial`; `learned` is the trained estimator (needed

@@ -7,6 +7,7 @@
 //! SIGTERM and SIGINT keep their default meaning for both coordinator and workers.
 use crate::job::{Job, JobResult};
 use crate::label::Labeler;
+use foresight_anticipate::evaluate::{run_environment, EnvironmentJob, Execution};
 use iceoryx2::config::Config;
 use iceoryx2::node::Node;
 use iceoryx2::port::client::Client;
@@ -45,13 +46,59 @@ fn ice(e: impl std::fmt::Debug) -> IpcError {
     IpcError::Iceoryx(format!("{e:?}"))
 }
 
+/// What a worker is asked to do.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum Request {
+    /// Label a sweep job's states.
+    Label(Job),
+    /// Run an evaluation's approaches in one environment.
+    Evaluate(Box<EnvironmentJob>),
+}
+
 /// A worker's answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum Reply {
-    /// The job ran (it may still hold failures).
+    /// The labelling job ran (it may still hold failures).
     Done(Box<JobResult>),
-    /// The request was not a job this worker understands.
+    /// The evaluation job ran: its executions, or why it failed.
+    Evaluated(Result<Vec<Execution>, String>),
+    /// The request was not one this worker understands.
     Rejected(String),
+}
+
+/// The worker's state between requests: the labeller keeps the last environment grounded,
+/// and the last model loaded stays loaded (an evaluation sends one model to every job).
+#[derive(Default)]
+struct WorkerState {
+    labeler: Labeler,
+    model: Option<(std::path::PathBuf, foresight_gnn::Estimator)>,
+}
+
+impl WorkerState {
+    fn handle(&mut self, request: Request) -> Reply {
+        match request {
+            Request::Label(job) => {
+                tracing::debug!(job = job.index, "labelling job received");
+                Reply::Done(Box::new(self.labeler.run(&job)))
+            }
+            Request::Evaluate(job) => {
+                tracing::debug!(env = job.index, "evaluation job received");
+                let model = match &job.model {
+                    None => None,
+                    Some(dir) => {
+                        if self.model.as_ref().is_none_or(|(d, _)| d != dir) {
+                            match foresight_gnn::Estimator::load(dir) {
+                                Ok(m) => self.model = Some((dir.clone(), m)),
+                                Err(e) => return Reply::Evaluated(Err(e.to_string())),
+                            }
+                        }
+                        self.model.as_ref().map(|(_, m)| m)
+                    }
+                };
+                Reply::Evaluated(run_environment(&job, model, || {}))
+            }
+        }
+    }
 }
 
 /// The service name of worker slot `slot`, restart `generation`, in coordinator run `run`.
@@ -93,9 +140,9 @@ pub fn client(service: &JobService) -> Result<JobClient, IpcError> {
         .map_err(ice)
 }
 
-/// Sends `job` on `client`; poll the returned pending response for the [`Reply`].
-pub fn send_job(client: &JobClient, job: &Job) -> Result<PendingJob, IpcError> {
-    let bytes = serde_json::to_vec(job).map_err(|e| IpcError::Decode(e.to_string()))?;
+/// Sends `request` on `client`; poll the returned pending response for the [`Reply`].
+pub fn send_request(client: &JobClient, request: &Request) -> Result<PendingJob, IpcError> {
+    let bytes = serde_json::to_vec(request).map_err(|e| IpcError::Decode(e.to_string()))?;
     let request = client.loan_slice_uninit(bytes.len()).map_err(ice)?;
     request.write_from_slice(&bytes).send().map_err(ice)
 }
@@ -122,15 +169,12 @@ pub fn serve(service_name: &str) -> Result<(), IpcError> {
         .allocation_strategy(AllocationStrategy::PowerOfTwo)
         .create()
         .map_err(ice)?;
-    let mut labeler = Labeler::new();
+    let mut state = WorkerState::default();
     loop {
         match server.receive().map_err(ice)? {
             Some(request) => {
-                let reply = match serde_json::from_slice::<Job>(request.payload()) {
-                    Ok(job) => {
-                        tracing::debug!(job = job.index, "job received");
-                        Reply::Done(Box::new(labeler.run(&job)))
-                    }
+                let reply = match serde_json::from_slice::<Request>(request.payload()) {
+                    Ok(r) => state.handle(r),
                     Err(e) => Reply::Rejected(e.to_string()),
                 };
                 let bytes =

@@ -54,7 +54,7 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
         sequence_tasks: 0,
         planner: PlannerSettings::default(),
     };
-    let pending = ipc::send_job(&client, &job).unwrap();
+    let pending = ipc::send_request(&client, &ipc::Request::Label(job.clone())).unwrap();
     let Reply::Done(result) = wait_reply(&pending) else {
         panic!("job rejected")
     };
