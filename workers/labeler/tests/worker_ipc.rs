@@ -1,5 +1,5 @@
-//! The real `foresight-worker` process answers jobs over iceoryx2, rejects garbage, and exits
-//! when its parent does.
+//! The real `foresight-worker` process answers labelling and evaluation jobs over iceoryx2,
+//! rejects garbage, and exits when its parent does.
 use foresight_labeler::ipc::{self, Reply};
 use foresight_labeler::{EnvSpec, Job, PlannerSettings, StatePolicy, StateSpec};
 use foresight_schema::Domain;
@@ -66,6 +66,43 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
     assert_eq!(
         result.records, local.records,
         "the worker labels as the library does"
+    );
+
+    // An evaluation job: the same executions as the library computes in this process.
+    let env = foresight_world::restaurant::generate(
+        5,
+        foresight_world::restaurant::RestaurantSettings::default(),
+        foresight_world::restaurant::LayoutSource::Procedural,
+    )
+    .unwrap();
+    let eval = foresight_anticipate::evaluate::EnvironmentJob {
+        index: 0,
+        env,
+        state_seed: 1,
+        tasks_seed: 2,
+        seq_len: 3,
+        approaches: vec![foresight_anticipate::evaluate::Approach::Myopic],
+        settings: Default::default(),
+        timeout_s: 10.0,
+        model: None,
+    };
+    let pending =
+        ipc::send_request(&client, &ipc::Request::Evaluate(Box::new(eval.clone()))).unwrap();
+    let Reply::Evaluated(Ok(executions)) = wait_reply(&pending) else {
+        panic!("not evaluated")
+    };
+    drop(pending);
+    assert_eq!(executions.len(), 3);
+    let local = foresight_anticipate::evaluate::run_environment(&eval, None, || {}).unwrap();
+    let costs = |x: &[foresight_anticipate::evaluate::Execution]| {
+        x.iter()
+            .map(|e| (e.task_id.clone(), e.cost))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        costs(&executions),
+        costs(&local),
+        "the worker evaluates as the library does"
     );
 
     // Not a job: rejected, and the worker stays up for the next request.
