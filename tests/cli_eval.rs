@@ -118,6 +118,13 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
         summary["approaches"]["myopic"]["reduction_vs_myopic_pct"],
         0.0
     );
+    // The paired interval (2 environments: Student's t with 1 degree of freedom) holds the
+    // reduction it is about.
+    let o = &summary["approaches"]["oracle-anticipatory"];
+    let red = o["reduction_vs_myopic_pct"].as_f64().unwrap();
+    let ci = o["reduction_ci95_pct"].as_array().unwrap();
+    let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+    assert!(lo <= red + 1e-9 && red <= hi + 1e-9, "{lo} {red} {hi}");
     let mean: f64 = xa
         .iter()
         .filter(|r| r[0] == "myopic")

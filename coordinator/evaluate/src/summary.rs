@@ -13,6 +13,10 @@ pub struct ApproachSummary {
     pub reduction_vs_myopic_pct: Option<f64>,
     /// 95% confidence interval of the mean (normal approximation).
     pub ci95: [f64; 2],
+    /// 95% confidence interval of `reduction_vs_myopic_pct`, paired by environment: each
+    /// environment's mean difference to myopic over the same task sequence is one sample
+    /// (Student's t), far tighter than comparing the two rows' intervals.
+    pub reduction_ci95_pct: Option<[f64; 2]>,
     /// Task executions counted.
     pub executions: usize,
     /// Mean preparation cost per task (idle time; 0 without preparation).
@@ -46,6 +50,28 @@ pub struct Summary {
     pub learned_share_of_oracle_reduction_pct: Option<f64>,
     /// Mean cost per task index, per approach (the figure's data).
     pub cost_by_index: BTreeMap<String, Vec<f64>>,
+}
+
+/// The 0.975 quantile of Student's t with `df` degrees of freedom (1.96 beyond 30).
+fn t975(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    T.get(df.wrapping_sub(1)).copied().unwrap_or(1.96)
+}
+
+/// Mean of `d` and its 95% t interval (`None` below two samples).
+fn mean_t_ci(d: &[f64]) -> Option<(f64, [f64; 2])> {
+    if d.len() < 2 {
+        return None;
+    }
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let half = t975(d.len() - 1) * (var / n).sqrt();
+    Some((mean, [mean - half, mean + half]))
 }
 
 fn mean_ci(values: &[f64]) -> (f64, [f64; 2]) {
@@ -93,6 +119,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 avg_cost_per_task: mean,
                 reduction_vs_myopic_pct: None,
                 ci95: ci,
+                reduction_ci95_pct: None,
                 executions: ex.len(),
                 avg_prep_cost_per_task: ex.iter().map(|e| e.prep_cost as f64).sum::<f64>() / n,
                 avg_planning_ms: ex.iter().map(|e| e.planning_ms).sum::<f64>() / n,
@@ -112,8 +139,25 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
         cost_by_index.insert(a.as_str().to_string(), by_index);
     }
     if let Some(m) = approaches.get("myopic").map(|s| s.avg_cost_per_task) {
-        for s in approaches.values_mut() {
+        for (name, s) in approaches.iter_mut() {
             s.reduction_vs_myopic_pct = Some(100.0 * (1.0 - s.avg_cost_per_task / m));
+            let diffs: Vec<f64> = ok
+                .iter()
+                .filter_map(|r| {
+                    let ex = r.executions.as_ref().expect("ok");
+                    let cost = |a: &str, k: usize| {
+                        ex.iter()
+                            .find(|e| e.approach.as_str() == a && e.sequence_index == k)
+                            .map(|e| e.cost as f64)
+                    };
+                    let d: Vec<f64> = (0..o.seq_len)
+                        .filter_map(|k| Some(cost(name, k)? - cost("myopic", k)?))
+                        .collect();
+                    (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+                })
+                .collect();
+            s.reduction_ci95_pct =
+                mean_t_ci(&diffs).map(|(_, [lo, hi])| [-100.0 * hi / m, -100.0 * lo / m]);
         }
     }
     let red = |name: &str| approaches.get(name).and_then(|s| s.reduction_vs_myopic_pct);
@@ -143,19 +187,23 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
 pub fn markdown(s: &Summary) -> String {
     let mut out = format!(
         "# Evaluation: {} ({} environments × {} tasks, seed {})\n\n\
-         | approach | avg cost per task | 95% CI | vs myopic | prep cost per task | executions |\n\
-         |---|---|---|---|---|---|\n",
+         | approach | avg cost per task | 95% CI | vs myopic | 95% CI, paired by environment | prep cost per task | executions |\n\
+         |---|---|---|---|---|---|---|\n",
         s.domain, s.environments, s.seq_len, s.seed
     );
     for name in &s.order {
         let a = &s.approaches[name];
         out.push_str(&format!(
-            "| {name} | {:.1} | [{:.1}, {:.1}] | {} | {:.1} | {} |\n",
+            "| {name} | {:.1} | [{:.1}, {:.1}] | {} | {} | {:.1} | {} |\n",
             a.avg_cost_per_task,
             a.ci95[0],
             a.ci95[1],
             a.reduction_vs_myopic_pct
                 .map_or("-".into(), |r| format!("{:+.2}%", -r)),
+            match (name.as_str(), a.reduction_ci95_pct) {
+                ("myopic", _) | (_, None) => "-".to_string(),
+                (_, Some([lo, hi])) => format!("[{:+.2}%, {:+.2}%]", -hi, -lo),
+            },
             a.avg_prep_cost_per_task,
             a.executions
         ));
@@ -185,5 +233,16 @@ mod tests {
         assert!(ci[0] < m && m < ci[1]);
         let (m, ci) = mean_ci(&[5.0]);
         assert_eq!((m, ci), (5.0, [5.0, 5.0]));
+    }
+
+    #[test]
+    fn the_paired_interval_uses_students_t() {
+        // Differences 1, 2, 3: mean 2, sd 1, t(2) = 4.303: 2 ± 4.303 / sqrt(3).
+        let (m, [lo, hi]) = mean_t_ci(&[1.0, 2.0, 3.0]).unwrap();
+        assert_eq!(m, 2.0);
+        let half = 4.303 / 3f64.sqrt();
+        assert!((lo - (2.0 - half)).abs() < 1e-12 && (hi - (2.0 + half)).abs() < 1e-12);
+        assert!(mean_t_ci(&[1.0]).is_none());
+        assert_eq!(t975(200), 1.96);
     }
 }
