@@ -51,9 +51,22 @@ fn main() {
             seed,
             ..Default::default()
         };
-        let prep = prepare(&mut p, est, &state, &settings).unwrap();
-        let v_start = p.exact_value(&state).unwrap();
-        let v_prep = p.exact_value(&prep.plan.end).unwrap();
+        // A task the planner cannot finish in its time limit (clear-surface tasks with many
+        // objects, issue 3) leaves the environment out: say so and go on.
+        let prep = match prepare(&mut p, est, &state, &settings) {
+            Ok(prep) => prep,
+            Err(e) => {
+                println!("{seed:3}  skipped: annealing failed: {e}");
+                continue;
+            }
+        };
+        let (v_start, v_prep) = match (p.exact_value(&state), p.exact_value(&prep.plan.end)) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(e), _) | (_, Err(e)) => {
+                println!("{seed:3}  skipped: exact V_AP failed: {e}");
+                continue;
+            }
+        };
         println!(
             "{seed:3}  {:9.1} {:8.1}  {:8.1} {:8.1}  {}",
             prep.start_estimate, v_start, prep.target_estimate, v_prep, prep.plan.cost
