@@ -1,7 +1,7 @@
 //! One environment ready to plan in: grounded once, every task goal compiled once; plans
 //! come back with their end state as a world [`State`].
 use foresight_planner::ground::GoalSpec;
-use foresight_planner::search::{optimal_portfolio, search, Outcome, SearchConfig};
+use foresight_planner::search::{optimal_portfolio, satisficing, Outcome, SearchConfig};
 use foresight_planner::world::EnvPlanner;
 use foresight_schema::{Environment, Goal, Location, State};
 
@@ -134,7 +134,7 @@ impl Planning {
         let (outcome, stats) = if self.portfolio {
             optimal_portfolio(&self.planner.task, &init, goal, &self.config)
         } else {
-            search(&self.planner.task, &init, goal, &self.config)
+            satisficing(&self.planner.task, &init, goal, &self.config)
         };
         match outcome {
             Outcome::Solved { plan, cost } => {

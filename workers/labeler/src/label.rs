@@ -2,7 +2,9 @@
 use crate::job::{EnvSpec, Job, JobFailure, JobResult, PlannerSettings, StatePolicy, StateSpec};
 use foresight_planner::ground::GoalSpec;
 use foresight_planner::heuristics::HeuristicKind;
-use foresight_planner::search::{optimal_portfolio, search, Outcome, SearchConfig, SearchKind};
+use foresight_planner::search::{
+    optimal_portfolio, satisficing, Outcome, SearchConfig, SearchKind,
+};
 use foresight_planner::world::EnvPlanner;
 use foresight_schema::{
     anticipatory_label, Domain, Environment, Record, RecordId, State, TaskLabel,
@@ -218,7 +220,7 @@ fn after_myopic_tasks(
         let (outcome, _) = if portfolio {
             optimal_portfolio(&p.planner.task, &bits, &p.goals[task], config)
         } else {
-            search(&p.planner.task, &bits, &p.goals[task], config)
+            satisficing(&p.planner.task, &bits, &p.goals[task], config)
         };
         let id = p.env.tasks.tasks[task].task.id.clone();
         match outcome {
@@ -248,7 +250,7 @@ fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, 
         let (outcome, stats) = if portfolio {
             optimal_portfolio(&p.planner.task, &init, goal, &config)
         } else {
-            search(&p.planner.task, &init, goal, &config)
+            satisficing(&p.planner.task, &init, goal, &config)
         };
         match outcome {
             Outcome::Solved { plan, cost } => tasks.push(TaskLabel {

@@ -297,6 +297,58 @@ fn run(
     }
 }
 
+/// Expansions a weighted A* or greedy search with FF gets in [`satisficing`] before it starts
+/// over with the additive heuristic (about a second of search on a 31-location restaurant).
+pub const FF_FALLBACK_EXPANSIONS: u64 = 10_000;
+
+/// Satisficing planning that does not drown on FF's plateaus. FF counts each pick of a
+/// clear-the-table task once and no place (the hand stays free in the relaxation), so weighted
+/// A* + FF expands hundreds of thousands of states on a table with nine items (measured: 211,449
+/// expansions, 20.8 s; the additive heuristic solves it in 171 expansions, 30 ms, same cost);
+/// but FF is faster and its plans cheaper on the other tasks (h_add's labels are 4–7% higher on
+/// default restaurants, docs/BENCHMARKS.md). So: the configured search for
+/// [`FF_FALLBACK_EXPANSIONS`], then the same search with h_add for the rest of the limits.
+/// Other configurations (A*, other heuristics) run as configured. Deterministic: the switch
+/// is by expansions, not time.
+pub fn satisficing(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+) -> (Outcome, SearchStats) {
+    if config.heuristic != HeuristicKind::Ff || config.kind == SearchKind::Astar {
+        return search(task, init, goal, config);
+    }
+    let start = Instant::now();
+    let budget = config
+        .expansion_limit
+        .map_or(FF_FALLBACK_EXPANSIONS, |l| l.min(FF_FALLBACK_EXPANSIONS));
+    let first = SearchConfig {
+        expansion_limit: Some(budget),
+        ..config.clone()
+    };
+    let (outcome, mut stats) = search(task, init, goal, &first);
+    let user_limit_reached = config.expansion_limit.is_some_and(|l| l <= budget);
+    if !matches!(outcome, Outcome::LimitReached(_)) || user_limit_reached {
+        return (outcome, stats);
+    }
+    let second = SearchConfig {
+        heuristic: HeuristicKind::Hadd,
+        time_limit: config.time_limit.map(|t| t.saturating_sub(start.elapsed())),
+        expansion_limit: config
+            .expansion_limit
+            .map(|l| l.saturating_sub(stats.expanded)),
+        ..config.clone()
+    };
+    let (outcome, more) = search(task, init, goal, &second);
+    stats.expanded += more.expanded;
+    stats.generated += more.generated;
+    stats.evaluated += more.evaluated;
+    stats.reopened += more.reopened;
+    stats.micros = start.elapsed().as_micros() as u64;
+    (outcome, stats)
+}
+
 /// Expansions A* + hmax gets in [`optimal_portfolio`] before A* + LM-cut takes over.
 pub const PORTFOLIO_HMAX_EXPANSIONS: u64 = 1000;
 

@@ -216,3 +216,46 @@ fn relaxed_task_has_complements_for_negated_atoms() {
     // `painted b0` occurs negated in paint's precondition and in the goal: one complement.
     assert_eq!(relaxed.complements.len(), 1);
 }
+
+/// Clearing a place of many balls: FF counts one pick per ball and no drop (the hand stays
+/// free in the relaxation), so weighted A* + FF wanders a huge plateau; `satisficing` switches
+/// to h_add after its expansion budget and solves it, with a plan the validator accepts.
+#[test]
+fn satisficing_search_leaves_ff_plateaus() {
+    use foresight_planner::search::{satisficing, FF_FALLBACK_EXPANSIONS};
+    let text = problem(
+        6,
+        &[1, 1, 1, 1, 1, 1, 1, 1, 1],
+        "(and (forall (?b - ball) (not (at ?b p1))) (free))",
+    );
+    let wastar_ff = SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        ..Default::default()
+    };
+    let capped = SearchConfig {
+        expansion_limit: Some(FF_FALLBACK_EXPANSIONS),
+        ..wastar_ff.clone()
+    };
+    let (plain, _) = solve(&text, &capped);
+    assert!(
+        matches!(plain, Outcome::LimitReached(_)),
+        "FF alone: {plain:?}"
+    );
+    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+    let p = parse_problem("p.pddl", &text).unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let init = task.initial_state(&p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    let (outcome, stats) = satisficing(&task, &init, &goal, &wastar_ff);
+    let Outcome::Solved { plan, cost } = outcome else {
+        panic!("{outcome:?}")
+    };
+    assert!(stats.expanded > FF_FALLBACK_EXPANSIONS, "{stats:?}");
+    let text = foresight_planner::plan::sas_plan(&task, &plan, cost, false);
+    assert_eq!(
+        validate(&domain, &p, &parse_plan(&text).unwrap()).unwrap(),
+        cost
+    );
+}
