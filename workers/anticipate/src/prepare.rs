@@ -1,7 +1,7 @@
 //! Preparation: in idle time, search for a state with a low V̂_AP by simulated annealing
 //! (reference.md: each step moves one random movable to a random container, the robot goes
 //! there too; T from 1000, × 0.99 per step, floor 1), then plan from the current state to
-//! the prepared one.
+//! the prepared one (the whole placement goal at once, else one object at a time).
 use crate::estimate::CostEstimator;
 use crate::planning::{Plan, PlanError, Planning};
 use foresight_schema::{Atom, Environment, Goal, Location, ObjectLocation, State};
@@ -48,6 +48,79 @@ pub struct Preparation {
     pub plan: Plan,
     /// Proposals accepted.
     pub accepted: usize,
+    /// Whether the plan reaches every placement of the target (else a prefix of them: the
+    /// planner could not finish the rest within its limits).
+    pub complete: bool,
+}
+
+/// Time the whole placement conjunction gets before [`plan_to_placements`] goes one object
+/// at a time (a home with forty objects to rearrange under capacities can take the whole
+/// planner limit and more as one goal).
+pub const WHOLE_GOAL_LIMIT: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// The placement atoms of `target` that `state` does not have yet, in object order.
+fn changed_placements(env: &Environment, state: &State, target: &State) -> Vec<Goal> {
+    env.objects
+        .iter()
+        .zip(state.objects.iter().zip(&target.objects))
+        .filter_map(|(o, (now, want))| match want.location {
+            ObjectLocation::In(c) if now.location != want.location => Some(Goal::Atom(Atom::At {
+                object: o.id.clone(),
+                container: env.containers[c].id.clone(),
+            })),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Plans from `state` to `target`'s placements with the hand free: the whole conjunction
+/// within [`WHOLE_GOAL_LIMIT`]; failing that, one more object at a time (each step keeps the
+/// objects placed so far), stopping at the first step the planner cannot finish. Returns the
+/// plan and whether it reaches every placement.
+pub fn plan_to_placements(
+    planning: &mut Planning,
+    state: &State,
+    target: &State,
+) -> Result<(Plan, bool), PlanError> {
+    let env = planning.env.clone();
+    let goal = placement_goal(&env, target);
+    match planning.plan_goal_within(state, &goal, "prepare", WHOLE_GOAL_LIMIT) {
+        Ok(plan) => return Ok((plan, true)),
+        Err(PlanError::Limit { .. }) => {}
+        Err(e) => return Err(e),
+    }
+    let changed = changed_placements(&env, state, target);
+    let mut plan = Plan {
+        ops: Vec::new(),
+        cost: 0,
+        end: state.clone(),
+        route: vec![state.robot],
+        expanded: 0,
+    };
+    for k in 1..=changed.len() {
+        let mut parts = changed[..k].to_vec();
+        parts.push(Goal::Atom(Atom::HandFree));
+        match planning.plan_goal(
+            &plan.end,
+            &Goal::And(parts),
+            "prepare (one object at a time)",
+        ) {
+            Ok(step) => {
+                plan.ops.extend(&step.ops);
+                plan.cost += step.cost;
+                plan.route.extend(step.route.iter().skip(1));
+                plan.expanded += step.expanded;
+                plan.end = step.end;
+            }
+            // A step the planner cannot finish, or one that the earlier steps' choices made
+            // impossible under capacities: keep the prefix reached.
+            Err(PlanError::Limit { .. } | PlanError::Unsolvable { .. }) => {
+                return Ok((plan, false))
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok((plan, true))
 }
 
 /// The state after moving object `o` to container `c` with the robot (hand freed if it
@@ -125,13 +198,13 @@ pub fn prepare(
         }
         temperature = (temperature * settings.cooling).max(settings.min_temperature);
     }
-    let goal = placement_goal(&env, &best);
-    let plan = planning.plan_goal(state, &goal, "prepare")?;
+    let (plan, complete) = plan_to_placements(planning, state, &best)?;
     Ok(Preparation {
         target: best,
         start_estimate,
         target_estimate: best_energy,
         plan,
         accepted,
+        complete,
     })
 }

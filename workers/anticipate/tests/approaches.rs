@@ -130,6 +130,36 @@ fn preparation_lowers_the_estimate_and_reaches_its_placements() {
     prep.target.validate(&p.env).unwrap();
 }
 
+/// When the whole placement goal is beyond the planner's limits, preparation places one
+/// object at a time and still reaches every placement.
+#[test]
+fn placements_beyond_one_search_are_reached_one_object_at_a_time() {
+    let env = planning(12).env.clone();
+    let config = SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        expansion_limit: Some(60),
+        ..Default::default()
+    };
+    let mut p = Planning::new(env, config, false).unwrap();
+    let state = states::random_state(&p.env, 5).unwrap();
+    let tidy = states::initial_state(&p.env).unwrap();
+    let whole = placement_goal(&p.env, &tidy);
+    assert!(
+        matches!(
+            p.plan_goal(&state, &whole, "tidy"),
+            Err(PlanError::Limit { .. })
+        ),
+        "the whole goal should need more than 60 expansions"
+    );
+    let (plan, complete) =
+        foresight_anticipate::prepare::plan_to_placements(&mut p, &state, &tidy).unwrap();
+    assert!(complete);
+    assert!(goal::holds(&p.env, &plan.end, &whole));
+    assert!(plan.cost > 0 && plan.route[0] == state.robot);
+}
+
 #[test]
 fn augmentations_perturb_and_extend_goals() {
     let p = planning(5);
