@@ -41,7 +41,7 @@ fn main() {
     std::fs::create_dir_all(out).unwrap();
     std::fs::write(
         out.join("domain.pddl"),
-        foresight_planner::problem::domain_text(env.domain.into()),
+        foresight_planner::problem::domain_text(env.domain),
     )
     .unwrap();
     std::fs::write(
