@@ -2,8 +2,10 @@
 # The paper's protocol end to end, both domains: label a dataset, train the estimator,
 # evaluate every approach on 500 environments, and write the tables into docs/RESULTS.md.
 #   scripts/reproduce-paper.sh            # full scale (see docs/RESULTS.md for the time it takes)
-#   ENVS=20 SEQ_SCALE=0.5 STATES=1000 scripts/reproduce-paper.sh   # a quick, smaller run
-# Env: ENVS (evaluation environments, default 500), STATES (labelled states per domain,
+#   ENVS=20 STATES=1000 scripts/reproduce-paper.sh   # a quick, smaller run
+# Env: PROFILE (cargo profile, default release), OUT (default runs/paper), RESULTS (the file
+# written, default docs/RESULTS.md),
+# ENVS (evaluation environments, default 500), STATES (labelled states per domain,
 # default 10000), EPOCHS (20), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
 # ORACLE_ENVS (environments for the oracle row, default 20: it plans every task per candidate).
 set -euo pipefail
@@ -17,9 +19,11 @@ prep_steps=${PREP_STEPS:-5000}
 oracle_envs=${ORACLE_ENVS:-20}
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-cargo build --release --quiet -p foresight-cli -p foresight-labeler -p foresight-trainer
-bin=target/release
-out=runs/paper
+profile=${PROFILE:-release}   # PROFILE=quick-release: no LTO, for trying the script out
+cargo build --profile "$profile" --quiet -p foresight-cli -p foresight-labeler -p foresight-trainer
+bin=target/$profile
+out=${OUT:-runs/paper}
+results=${RESULTS:-docs/RESULTS.md}
 mkdir -p "$out"
 started=$(date +%s)
 
@@ -46,11 +50,12 @@ sweep restaurant-seq 'sweep_id = "paper-restaurant-seq"' 'domain = "restaurant"'
 # distributions), 10-19 for evaluation.
 houses=../shared/data/procthor/houses
 train_files=$(for i in 0 1 2 3 4 5 6 7 8 9; do printf '"%s",' "$PWD/$houses/house_$i.json"; done)
-task_seeds=$(( (half + 249) / 250 ))   # 10 houses x 25 states per task seed
+per_house=$(( half >= 250 ? 25 : (half + 9) / 10 ))    # states per (house, task seed)
+task_seeds=$(( (half + 10 * per_house - 1) / (10 * per_house) ))
 for kind in home home-seq; do
   extra=(); [ $kind = home-seq ] && extra=('[states]' 'sequence_tasks = 40')
   sweep $kind "sweep_id = \"paper-$kind\"" 'domain = "home"' 'seed = 2024' \
-    'states_per_env = 25' 'states_per_job = 25' 'shard_records = 500' \
+    "states_per_env = $per_house" "states_per_job = $per_house" 'shard_records = 500' \
     '[procthor]' "files = [${train_files%,}]" "task_seeds = $task_seeds" \
     "task_seed = $([ $kind = home ] && echo 0 || echo 1000)" "${planner[@]}" "${extra[@]}"
 done
@@ -98,5 +103,5 @@ elapsed=$(( $(date +%s) - started ))
     sed 's/^# /### Oracle: /' "$out/$domain-oracle/summary.md"
     echo
   done
-} > docs/RESULTS.md
-echo "wrote docs/RESULTS.md (${elapsed} s)"
+} > "$results"
+echo "wrote $results (${elapsed} s)"

@@ -84,8 +84,11 @@ pub fn load(dirs: &[PathBuf]) -> Result<Dataset, DataError> {
             records: records.len() as u64,
         });
         examples.extend(records.into_iter().map(|r| Example {
-            // Runs of different sweeps may reuse environment ids: qualify them.
-            env_id: format!("{}/{}", r.id.sweep_id, r.id.env_id),
+            // Not qualified by the sweep: the same environment labelled by two sweeps (random
+            // and sequence states of one ProcTHOR house) must fall on one side of the split,
+            // else held-out houses leak into training. Ids are derived from what builds the
+            // environment (generation seed, file, house), so equal ids are the same place.
+            env_id: r.id.env_id.clone(),
             record: r.id.to_string(),
             label: r.label,
             graph: r.scene_graph,
