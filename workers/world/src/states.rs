@@ -72,6 +72,7 @@ pub fn random_state(env: &Environment, seed: u64) -> Result<State> {
         let filled_with = (restaurant && o.attributes.jar && rng.random_bool(JAR_FULL_PROBABILITY))
             .then_some(Contents::Water);
         objects.push(ObjectState {
+            // Set below from `placed`: a later object may still move this one (make_room).
             location: ObjectLocation::In(0),
             dirty,
             filled_with,
