@@ -56,6 +56,22 @@ pub(crate) fn fail(code: ExitCode, error: impl Into<anyhow::Error>) -> Failure {
 }
 
 /// Maps a world error to its exit code.
+/// The `foresight-worker` executable sweeps and evaluations run their jobs on, or the
+/// failure (exit 41) saying it is missing.
+pub fn worker_exe() -> Result<std::path::PathBuf, Failure> {
+    let exe = foresight_sweep::run::default_worker_exe();
+    if exe.is_file() {
+        return Ok(exe);
+    }
+    Err(fail(
+        ExitCode::Worker,
+        anyhow!(
+            "worker executable {} not found (build the workspace, or set FORESIGHT_WORKER)",
+            exe.display()
+        ),
+    ))
+}
+
 fn world(e: WorldError) -> Failure {
     let code = match &e {
         WorldError::BadInput { .. } | WorldError::Schema(_) => ExitCode::BadInput,

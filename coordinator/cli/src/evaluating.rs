@@ -44,16 +44,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
     if !a.timeout.is_finite() || a.timeout <= 0.0 {
         return Err(usage("--timeout must be positive".into()));
     }
-    let worker_exe = foresight_sweep::run::default_worker_exe();
-    if !worker_exe.is_file() {
-        return Err(fail(
-            ExitCode::Worker,
-            anyhow!(
-                "worker executable {} not found (build the workspace, or set FORESIGHT_WORKER)",
-                worker_exe.display()
-            ),
-        ));
-    }
+    let worker_exe = crate::commands::worker_exe()?;
     let options = EvalOptions {
         domain,
         model: a.model,

@@ -6,7 +6,6 @@ use foresight_shards::manifest::{merge as merge_manifests, MergeError, Partition
 use foresight_shards::ShardError;
 use foresight_sweep::config::parse_partition;
 use foresight_sweep::replay::{replay as replay_logs, ReplayError};
-use foresight_sweep::run::default_worker_exe;
 use foresight_sweep::{run_sweep, SweepConfig, SweepError, SweepOptions};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -44,16 +43,7 @@ pub fn sweep(a: SweepArgs) -> Outcome {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(&config.sweep_id));
-    let worker_exe = default_worker_exe();
-    if !worker_exe.is_file() {
-        return Err(fail(
-            ExitCode::Worker,
-            anyhow!(
-                "worker executable {} not found (build the workspace, or set FORESIGHT_WORKER)",
-                worker_exe.display()
-            ),
-        ));
-    }
+    let worker_exe = crate::commands::worker_exe()?;
     let options = SweepOptions {
         workers: a.workers.unwrap_or(config.workers) as usize,
         config,

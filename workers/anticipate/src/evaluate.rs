@@ -99,18 +99,21 @@ pub struct SequenceSettings {
 pub fn task_sequence(planning: &Planning, len: usize, seed: u64) -> Vec<usize> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..len)
-        .map(|_| {
-            let u: f64 = rng.random();
-            let mut acc = 0.0;
-            for (i, p) in planning.probabilities.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    return i;
-                }
-            }
-            planning.probabilities.len() - 1
-        })
+        .map(|_| draw_task(&planning.probabilities, rng.random()))
         .collect()
+}
+
+/// The task a uniform draw `u` in [0, 1) picks from P(τ) (`probabilities`, in task order):
+/// the first whose cumulative probability exceeds `u`, the last when rounding leaves a gap.
+pub fn draw_task(probabilities: &[f64], u: f64) -> usize {
+    let mut acc = 0.0;
+    for (i, p) in probabilities.iter().enumerate() {
+        acc += p;
+        if u < acc {
+            return i;
+        }
+    }
+    probabilities.len() - 1
 }
 
 /// One environment's share of an evaluation, the unit of work a worker process runs: every

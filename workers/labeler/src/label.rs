@@ -207,16 +207,7 @@ fn after_myopic_tasks(
     let tasks = rng.random_range(0..=most);
     let mut bits = p.planner.search_state(&p.env, state);
     for _ in 0..tasks {
-        let u: f64 = rng.random();
-        let mut acc = 0.0;
-        let mut task = p.probabilities.len() - 1;
-        for (i, q) in p.probabilities.iter().enumerate() {
-            acc += q;
-            if u < acc {
-                task = i;
-                break;
-            }
-        }
+        let task = foresight_anticipate::evaluate::draw_task(&p.probabilities, rng.random());
         let (outcome, _) = if portfolio {
             optimal_portfolio(&p.planner.task, &bits, &p.goals[task], config)
         } else {
