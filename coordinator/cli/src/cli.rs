@@ -321,4 +321,8 @@ pub struct PlanArgs {
     /// Print one JSON object (outcome, cost, plan, statistics) instead of the plan.
     #[arg(long)]
     pub json: bool,
+    /// Search every operator: no irrelevant-object pruning (for comparisons; it keeps
+    /// optimality either way).
+    #[arg(long)]
+    pub no_pruning: bool,
 }

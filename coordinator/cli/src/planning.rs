@@ -71,6 +71,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         time_limit: a.timeout.map(Duration::from_secs_f64),
         expansion_limit: a.max_expansions,
         memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),
+        prune_objects: !a.no_pruning,
     };
     let portfolio = a.heuristic == HeuristicArg::Auto && a.search == SearchArg::Astar;
     let (outcome, stats) = if portfolio {
@@ -88,6 +89,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": stats.micros as f64 / 1000.0,
         "parse_ms": parsed.as_secs_f64() * 1000.0, "ground_ms": grounded.as_secs_f64() * 1000.0,
         "operators": task.operators.len(), "atoms": task.atoms.len(),
+        "pruned_operators": stats.pruned_operators,
     });
     match outcome {
         SearchOutcome::Solved { plan, cost } => {

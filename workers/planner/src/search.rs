@@ -1,11 +1,13 @@
 //! One eager best-first search; A*, weighted A* and greedy best-first are configurations of
 //! it. Duplicate states are detected by hashing; cheaper paths reopen closed states, so A*
 //! stays optimal with admissible but inconsistent heuristics such as LM-cut.
-use crate::ground::{clear, set, test, GoalSpec, GroundTask, State};
+use crate::ground::{clear, set, test, GoalSpec, GroundTask, Operator, State};
 use crate::heuristics::relaxed::RelaxedTask;
 use crate::heuristics::{Heuristic, HeuristicKind};
+use crate::prune::{relevant_operators, Pruning};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
 use std::time::{Duration, Instant};
 
 /// Which best-first search.
@@ -34,6 +36,8 @@ pub struct SearchConfig {
     pub expansion_limit: Option<u64>,
     /// Most bytes of stored states (approximate).
     pub memory_limit: Option<u64>,
+    /// Leave out the operators of objects no plan needs ([`crate::prune`]; keeps optimality).
+    pub prune_objects: bool,
 }
 
 impl Default for SearchConfig {
@@ -45,6 +49,7 @@ impl Default for SearchConfig {
             time_limit: None,
             expansion_limit: None,
             memory_limit: None,
+            prune_objects: true,
         }
     }
 }
@@ -64,6 +69,8 @@ pub struct SearchStats {
     pub initial_h: Option<u64>,
     /// Wall time, microseconds.
     pub micros: u64,
+    /// Operators left out by object pruning.
+    pub pruned_operators: u64,
 }
 
 /// Why a search stopped.
@@ -102,11 +109,114 @@ pub fn search(
 ) -> (Outcome, SearchStats) {
     let start = Instant::now();
     let mut stats = SearchStats::default();
-    let mut h: Box<dyn Heuristic> = config.heuristic.build(RelaxedTask::new(task, goal));
-    let outcome = run(task, init, goal, config, h.as_mut(), &mut stats, start);
+    let pruning = if config.prune_objects {
+        relevant_operators(task, init, goal)
+    } else {
+        Pruning::none(task)
+    };
+    stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
+    let relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
+    let mut h: Box<dyn Heuristic> = config.heuristic.build(relaxed);
+    let successors = SuccessorGenerator::new(task, &pruning.kept);
+    let outcome = run(
+        task,
+        &successors,
+        init,
+        goal,
+        config,
+        h.as_mut(),
+        &mut stats,
+        start,
+    );
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)
 }
+
+/// Finds the applicable operators of a state without testing every operator: each operator
+/// is filed under one of its positive preconditions (the one fewest operators share, usually
+/// the most selective, e.g. an item's location rather than the robot's), so a state visits only
+/// the operators filed under its true atoms.
+struct SuccessorGenerator {
+    by_atom: Vec<Vec<u32>>,
+    unconditional: Vec<u32>,
+}
+
+impl SuccessorGenerator {
+    fn new(task: &GroundTask, kept: &[u32]) -> Self {
+        let mut uses = vec![0u32; task.atoms.len()];
+        for &i in kept {
+            for &a in &task.operators[i as usize].pre_pos {
+                uses[a as usize] += 1;
+            }
+        }
+        let mut by_atom = vec![Vec::new(); task.atoms.len()];
+        let mut unconditional = Vec::new();
+        for &i in kept {
+            let op = &task.operators[i as usize];
+            match op.pre_pos.iter().min_by_key(|&&a| (uses[a as usize], a)) {
+                Some(&a) => by_atom[a as usize].push(i),
+                None => unconditional.push(i),
+            }
+        }
+        Self {
+            by_atom,
+            unconditional,
+        }
+    }
+
+    /// The operators applicable in `s`, ascending (the order of a scan over all operators,
+    /// so that ties break as they always did).
+    fn applicable(&self, task: &GroundTask, s: &State, out: &mut Vec<u32>) {
+        out.clear();
+        for (w, &word) in s.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let a = w * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if let Some(ops) = self.by_atom.get(a) {
+                    out.extend(
+                        ops.iter()
+                            .copied()
+                            .filter(|&o| applicable(&task.operators[o as usize], s)),
+                    );
+                }
+            }
+        }
+        out.extend(
+            self.unconditional
+                .iter()
+                .copied()
+                .filter(|&o| applicable(&task.operators[o as usize], s)),
+        );
+        out.sort_unstable();
+    }
+}
+
+/// A fast hash for states (bit vectors): multiply-rotate over the words. States are not
+/// attacker-controlled, so SipHash's protection buys nothing here.
+#[derive(Default)]
+struct StateHasher(u64);
+
+impl Hasher for StateHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type StateMap = HashMap<State, u32, BuildHasherDefault<StateHasher>>;
 
 fn is_goal(goal: &GoalSpec, s: &State) -> bool {
     goal.clauses
@@ -114,12 +224,14 @@ fn is_goal(goal: &GoalSpec, s: &State) -> bool {
         .any(|(p, n)| p.iter().all(|&a| test(s, a)) && n.iter().all(|&a| !test(s, a)))
 }
 
-fn applicable(op: &crate::ground::Operator, s: &State) -> bool {
+fn applicable(op: &Operator, s: &State) -> bool {
     op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run(
     task: &GroundTask,
+    successors: &SuccessorGenerator,
     init: &State,
     goal: &GoalSpec,
     config: &SearchConfig,
@@ -140,7 +252,7 @@ fn run(
     };
     let key = |g: u64, h: u64| g.saturating_mul(wg).saturating_add(h.saturating_mul(wh));
     let mut states: Vec<State> = Vec::new();
-    let mut index: HashMap<State, u32> = HashMap::new();
+    let mut index: StateMap = StateMap::default();
     let mut nodes: Vec<Node> = Vec::new();
     let mut open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
     let mut preferred_open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
@@ -168,6 +280,7 @@ fn run(
     let use_preferred = config.preferred_operators && !matches!(config.kind, SearchKind::Astar);
     let mut turn = 0u64;
     let mut next: State = Vec::with_capacity(words);
+    let mut applicable_now: Vec<u32> = Vec::new();
     let bytes_per_state = (words * 8 + 64) as u64;
     loop {
         turn += 1;
@@ -232,10 +345,9 @@ fn run(
             };
             preferred_now.sort_unstable();
         }
-        for (oi, op) in task.operators.iter().enumerate() {
-            if !applicable(op, &state) {
-                continue;
-            }
+        successors.applicable(task, &state, &mut applicable_now);
+        for &oi in &applicable_now {
+            let op = &task.operators[oi as usize];
             // Most successors are duplicates: build them in a reused buffer, copy only new ones.
             next.clear();
             next.extend_from_slice(&state);
@@ -247,7 +359,7 @@ fn run(
             }
             stats.generated += 1;
             let ng = g + op.cost;
-            let preferred = use_preferred && preferred_now.binary_search(&(oi as u32)).is_ok();
+            let preferred = use_preferred && preferred_now.binary_search(&oi).is_ok();
             if let Some(&sid) = index.get(next.as_slice()) {
                 let nid = sid as usize; // node ids equal state ids
                 if ng < nodes[nid].g {
@@ -257,7 +369,7 @@ fn run(
                     }
                     nodes[nid].g = ng;
                     nodes[nid].parent = id as u32;
-                    nodes[nid].op = oi as u32;
+                    nodes[nid].op = oi;
                     counter += 1;
                     let hv = nodes[nid].h;
                     open.push(Reverse((key(ng, hv), hv, counter, nid as u32)));
@@ -284,7 +396,7 @@ fn run(
                 state: nid,
                 g: ng,
                 parent: id as u32,
-                op: oi as u32,
+                op: oi,
                 h: hv,
                 closed: false,
             });
@@ -376,6 +488,7 @@ pub fn optimal_portfolio(
                 }),
         ),
         memory_limit: config.memory_limit,
+        prune_objects: config.prune_objects,
     };
     let (outcome, mut stats) = search(task, init, goal, &first);
     if matches!(outcome, Outcome::Solved { .. } | Outcome::Unsolvable) {
@@ -390,6 +503,7 @@ pub fn optimal_portfolio(
             .expansion_limit
             .map(|l| l.saturating_sub(stats.expanded)),
         memory_limit: config.memory_limit,
+        prune_objects: config.prune_objects,
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

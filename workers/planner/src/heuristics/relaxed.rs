@@ -46,14 +46,20 @@ pub struct RelaxedTask {
 impl RelaxedTask {
     /// The relaxation of `task` with `goal`.
     pub fn new(task: &GroundTask, goal: &GoalSpec) -> Self {
+        let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+        Self::with_operators(task, goal, &all)
+    }
+
+    /// The relaxation of `task` restricted to the operators `kept` (indices, e.g. what
+    /// [`crate::prune`] leaves), with `goal`.
+    pub fn with_operators(task: &GroundTask, goal: &GoalSpec, kept: &[u32]) -> Self {
         let atoms = task.atoms.len();
         let (true_fact, goal_fact) = (atoms as u32, atoms as u32 + 1);
         let mut complement = vec![u32::MAX; atoms];
         let mut complements = Vec::new();
-        let negated = task
-            .operators
+        let negated = kept
             .iter()
-            .flat_map(|o| o.pre_neg.iter())
+            .flat_map(|&i| task.operators[i as usize].pre_neg.iter())
             .chain(goal.clauses.iter().flat_map(|(_, n)| n.iter()));
         for &a in negated {
             if complement[a as usize] == u32::MAX {
@@ -72,10 +78,9 @@ impl RelaxedTask {
             }
             pre
         };
-        let mut ops: Vec<RelaxedOp> = task
-            .operators
+        let mut ops: Vec<RelaxedOp> = kept
             .iter()
-            .enumerate()
+            .map(|&i| (i, &task.operators[i as usize]))
             .map(|(i, o)| RelaxedOp {
                 pre: with_complements(&o.pre_pos, &o.pre_neg),
                 add: o
@@ -90,7 +95,7 @@ impl RelaxedTask {
                     )
                     .collect(),
                 cost: o.cost,
-                original: Some(i as u32),
+                original: Some(i),
             })
             .collect();
         for (pos, neg) in &goal.clauses {

@@ -1,0 +1,374 @@
+//! Irrelevant-object pruning: before a search, find objects whose operators no plan needs
+//! and leave those operators out, keeping every optimal plan's cost and solvability.
+//!
+//! Static relevance (backward from the goal through preconditions) prunes nothing in our
+//! domains: every `place` adds `hand-free`, which every `pick` needs, so every item looks
+//! relevant. The rule here instead proves that deleting all operators that mention a set X of
+//! objects from any plan leaves a valid plan that is no dearer. For X it checks:
+//!
+//! 1. goal literals and the preconditions of operators without X arguments that mention X
+//!    already hold initially (the atoms of X never change in the pruned plan);
+//! 2. operators without X arguments change no atom mentioning X;
+//! 3. operators with X arguments change atoms outside X only by deleting atoms that nothing
+//!    needs false, by adding atoms that only get in the way (never a positive goal, needed
+//!    only by operators that just delete them, e.g. `dirty ?knife` and `wash`), or by moving
+//!    the token of an exactly-one group (found here, e.g.
+//!    `hand-free` / `holding ?i`) from one shared atom g₀ into X and back to g₀ (`pick` and
+//!    `place` of an X item); the pruned plan then keeps g₀ true while the original held an X
+//!    item, and no other operator can touch the group meanwhile, since each needs a group atom;
+//! 4. the group's token is not on an X atom initially (an item already in hand stays relevant).
+//!
+//! Then, step by step, the pruned plan (which also skips operators that would undo an
+//! obstructive atom it never got) has at least the original's true atoms among those used
+//! positively, at most its obstructive atoms, and the same others, so every remaining operator
+//! stays applicable and the goal still holds. X starts as every object and loses the
+//! objects of each violation until none is left (a fixpoint, so the result is deterministic).
+use crate::ground::{test, GoalSpec, GroundTask, State};
+use std::collections::HashMap;
+
+/// Which operators a search needs for one initial state and goal.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Pruning {
+    /// Objects whose operators were left out (indices into the task's objects), ascending.
+    pub removed_objects: Vec<u32>,
+    /// Operators kept (indices into the task's operators), ascending.
+    pub kept: Vec<u32>,
+}
+
+impl Pruning {
+    /// No pruning: every operator kept.
+    pub fn none(task: &GroundTask) -> Self {
+        Self {
+            removed_objects: Vec::new(),
+            kept: (0..task.operators.len() as u32).collect(),
+        }
+    }
+}
+
+/// An exactly-one group: atoms of which every reachable state has exactly one true.
+#[derive(Debug, Clone)]
+struct Group {
+    member: Vec<bool>,
+}
+
+/// Finds the operators worth searching from `init` to `goal` (see the module comment).
+pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> Pruning {
+    let n_atoms = task.atoms.len();
+    let n_objects = task.objects.len();
+    let holds = |a: u32| (a as usize) < init.len() * 64 && test(init, a);
+    let mut negatively_used = vec![false; n_atoms];
+    for o in &task.operators {
+        for &a in &o.pre_neg {
+            negatively_used[a as usize] = true;
+        }
+    }
+    for (_, neg) in &goal.clauses {
+        for &a in neg {
+            negatively_used[a as usize] = true;
+        }
+    }
+    // Atoms that only get in the way: never a positive goal, and every operator needing one
+    // only deletes it (`dirty` needed by `wash`, which only cleans). A plan without the
+    // operators that add one stays valid once it also skips the operators that undo it.
+    let mut obstructive = vec![true; n_atoms];
+    for (pos, _) in &goal.clauses {
+        for &a in pos {
+            obstructive[a as usize] = false;
+        }
+    }
+    for o in &task.operators {
+        for &a in &o.pre_pos {
+            if !(o.add.is_empty() && o.del == [a]) {
+                obstructive[a as usize] = false;
+            }
+        }
+    }
+    let mut adders: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
+    let mut deleters: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
+    for (i, o) in task.operators.iter().enumerate() {
+        for &a in &o.add {
+            adders[a as usize].push(i as u32);
+        }
+        for &d in &o.del {
+            deleters[d as usize].push(i as u32);
+        }
+    }
+    let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
+    let mut in_x = vec![true; n_objects];
+    let mentions_x =
+        |in_x: &[bool], a: u32| task.atoms[a as usize].1.iter().any(|&o| in_x[o as usize]);
+    let has_x_arg =
+        |in_x: &[bool], op: usize| task.operators[op].args.iter().any(|&o| in_x[o as usize]);
+    let remove_atom_objects = |in_x: &mut [bool], a: u32, changed: &mut bool| {
+        for &o in &task.atoms[a as usize].1 {
+            if std::mem::replace(&mut in_x[o as usize], false) {
+                *changed = true;
+            }
+        }
+    };
+    // Whether the token of the group through an atom returns to it (per fixpoint round: it
+    // depends on X).
+    let mut returns: HashMap<u32, bool> = HashMap::new();
+    loop {
+        let mut changed = false;
+        returns.clear();
+        // 1. Goal literals on X atoms must hold initially.
+        for (pos, neg) in &goal.clauses {
+            for &a in pos {
+                if mentions_x(&in_x, a) && !holds(a) {
+                    remove_atom_objects(&mut in_x, a, &mut changed);
+                }
+            }
+            for &a in neg {
+                if mentions_x(&in_x, a) && holds(a) {
+                    remove_atom_objects(&mut in_x, a, &mut changed);
+                }
+            }
+        }
+        for (i, op) in task.operators.iter().enumerate() {
+            if !has_x_arg(&in_x, i) {
+                // 1 and 2: operators that stay read X atoms only as they are initially and
+                // write none.
+                for &a in &op.pre_pos {
+                    if mentions_x(&in_x, a) && !holds(a) {
+                        remove_atom_objects(&mut in_x, a, &mut changed);
+                    }
+                }
+                for &a in &op.pre_neg {
+                    if mentions_x(&in_x, a) && holds(a) {
+                        remove_atom_objects(&mut in_x, a, &mut changed);
+                    }
+                }
+                for &a in op.add.iter().chain(&op.del) {
+                    if mentions_x(&in_x, a) {
+                        remove_atom_objects(&mut in_x, a, &mut changed);
+                    }
+                }
+                continue;
+            }
+            // 3. Operators that go: effects outside X only as harmless deletes or token moves.
+            let outside_adds: Vec<u32> = op
+                .add
+                .iter()
+                .copied()
+                .filter(|&a| !mentions_x(&in_x, a))
+                .collect();
+            let outside_dels: Vec<u32> = op
+                .del
+                .iter()
+                .copied()
+                .filter(|&a| !mentions_x(&in_x, a))
+                .collect();
+            // Outside adds: atoms that only get in the way, or the token leaving X (to the
+            // atom every entry took it from). Outside deletes: atoms nothing needs false or
+            // that only get in the way, or the token entering X (from that atom).
+            let mut ok = true;
+            for &a in &outside_adds {
+                ok &= match group_of(task, a, &adders, &deleters, &mut groups, init) {
+                    // The token must come from X (not move between outside atoms).
+                    Some(g) => {
+                        !negatively_used[a as usize]
+                            && !obstructive[a as usize]
+                            && op
+                                .del
+                                .iter()
+                                .any(|&d| g.member[d as usize] && mentions_x(&in_x, d))
+                            && *returns
+                                .entry(a)
+                                .or_insert_with(|| token_returns_to(task, &in_x, g, a, &adders))
+                    }
+                    None => obstructive[a as usize],
+                };
+            }
+            for &d in &outside_dels {
+                ok &= !negatively_used[d as usize] && !obstructive[d as usize];
+                if ok {
+                    if let Some(g) = group_of(task, d, &adders, &deleters, &mut groups, init) {
+                        // The token must go into X.
+                        ok &= op
+                            .add
+                            .iter()
+                            .any(|&a| g.member[a as usize] && mentions_x(&in_x, a));
+                        ok &= *returns
+                            .entry(d)
+                            .or_insert_with(|| token_returns_to(task, &in_x, g, d, &adders));
+                    }
+                }
+            }
+            if !ok {
+                for &o in &op.args {
+                    if std::mem::replace(&mut in_x[o as usize], false) {
+                        changed = true;
+                    }
+                }
+            }
+        }
+        // 4. The group tokens must not start inside X.
+        let seeds: Vec<u32> = groups.keys().copied().collect();
+        for seed in seeds {
+            if let Some(Some(g)) = groups.get(&seed) {
+                let on_x: Vec<u32> = (0..n_atoms as u32)
+                    .filter(|&a| g.member[a as usize] && holds(a) && mentions_x(&in_x, a))
+                    .collect();
+                for a in on_x {
+                    remove_atom_objects(&mut in_x, a, &mut changed);
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let kept = (0..task.operators.len())
+        .filter(|&i| !has_x_arg(&in_x, i))
+        .map(|i| i as u32)
+        .collect();
+    let removed_objects = (0..n_objects as u32)
+        .filter(|&o| in_x[o as usize])
+        .collect();
+    Pruning {
+        removed_objects,
+        kept,
+    }
+}
+
+/// Whether, within group `g`, every operator that moves the token from an X atom to an atom
+/// outside X moves it to `g0`, and every operator that moves it from outside X into X takes
+/// it from `g0`: then an X object holding the token always gives it back where it got it.
+fn token_returns_to(
+    task: &GroundTask,
+    in_x: &[bool],
+    g: &Group,
+    g0: u32,
+    adders: &[Vec<u32>],
+) -> bool {
+    let mentions_x = |a: u32| task.atoms[a as usize].1.iter().any(|&o| in_x[o as usize]);
+    // Entries into X: an operator adding an X member of the group.
+    for (a, _) in g.member.iter().enumerate().filter(|(_, &m)| m) {
+        let a = a as u32;
+        let into_x = mentions_x(a);
+        for &oi in &adders[a as usize] {
+            let op = &task.operators[oi as usize];
+            let from = op
+                .del
+                .iter()
+                .copied()
+                .find(|&d| g.member[d as usize])
+                .expect("a checked group: every adder deletes a member");
+            if into_x && !mentions_x(from) && from != g0 {
+                return false;
+            }
+            if !into_x && mentions_x(from) && a != g0 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// The exactly-one group containing `seed`, grown from the operators that move truth into and
+/// out of it and then checked (each operator deletes as many members as it adds, at most one,
+/// the deleted one among its preconditions; exactly one member true initially). `None` when
+/// `seed` is in no such group. Memoised by seed.
+fn group_of<'a>(
+    task: &GroundTask,
+    seed: u32,
+    adders: &[Vec<u32>],
+    deleters: &[Vec<u32>],
+    groups: &'a mut HashMap<u32, Option<Group>>,
+    init: &State,
+) -> Option<&'a Group> {
+    if let Some(found) = groups
+        .values()
+        .flatten()
+        .position(|g| g.member[seed as usize])
+    {
+        return groups.values().flatten().nth(found);
+    }
+    groups
+        .entry(seed)
+        .or_insert_with(|| grow_group(task, seed, adders, deleters, init))
+        .as_ref()
+}
+
+fn grow_group(
+    task: &GroundTask,
+    seed: u32,
+    adders: &[Vec<u32>],
+    deleters: &[Vec<u32>],
+    init: &State,
+) -> Option<Group> {
+    const MAX_MEMBERS: usize = 4096;
+    let n_atoms = task.atoms.len();
+    let mut member = vec![false; n_atoms];
+    member[seed as usize] = true;
+    let mut members = vec![seed];
+    let mut next = 0;
+    while next < members.len() {
+        let a = members[next];
+        next += 1;
+        // An operator taking the token from `a` must put it on exactly one new atom: its only
+        // add outside the group, when it adds no member yet.
+        for &oi in &deleters[a as usize] {
+            let op = &task.operators[oi as usize];
+            if op.add.iter().any(|&x| member[x as usize]) {
+                continue;
+            }
+            let [only] = op.add.as_slice() else {
+                return None;
+            };
+            if !std::mem::replace(&mut member[*only as usize], true) {
+                members.push(*only);
+            }
+        }
+        // An operator putting the token on `a` must take it from one of its preconditions.
+        for &oi in &adders[a as usize] {
+            let op = &task.operators[oi as usize];
+            if op.del.iter().any(|&x| member[x as usize]) {
+                continue;
+            }
+            let from: Vec<u32> = op
+                .del
+                .iter()
+                .copied()
+                .filter(|d| op.pre_pos.contains(d))
+                .collect();
+            let [only] = from.as_slice() else {
+                return None;
+            };
+            if !std::mem::replace(&mut member[*only as usize], true) {
+                members.push(*only);
+            }
+        }
+        if members.len() > MAX_MEMBERS {
+            return None;
+        }
+    }
+    // Check: every operator touching the group moves the token from a precondition member to
+    // one member; exactly one member holds initially.
+    let mut touching: Vec<u32> = members
+        .iter()
+        .flat_map(|&a| adders[a as usize].iter().chain(&deleters[a as usize]))
+        .copied()
+        .collect();
+    touching.sort_unstable();
+    touching.dedup();
+    for oi in touching {
+        let op = &task.operators[oi as usize];
+        let adds = op.add.iter().filter(|&&a| member[a as usize]).count();
+        let dels: Vec<u32> = op
+            .del
+            .iter()
+            .copied()
+            .filter(|&d| member[d as usize])
+            .collect();
+        if adds > 1 || dels.len() != adds || dels.iter().any(|d| !op.pre_pos.contains(d)) {
+            return None;
+        }
+    }
+    let true_initially = members
+        .iter()
+        .filter(|&&a| (a as usize) < init.len() * 64 && test(init, a))
+        .count();
+    (true_initially == 1).then_some(Group { member })
+}
