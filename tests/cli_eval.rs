@@ -55,12 +55,13 @@ fn eval_killing_a_worker(out: &Path, workers: &str) -> (std::process::Output, bo
     (child.wait_with_output().unwrap(), killed)
 }
 
-/// (approach, env, index, task, cost) rows of an executions file, via pyarrow.
+/// (approach, env, index, task, cost, prep cost, prep complete) rows of an executions file,
+/// via pyarrow.
 fn rows(path: &Path) -> Vec<serde_json::Value> {
     let python = std::env::var("FORESIGHT_PYTHON").unwrap_or_else(|_| "python3".into());
     let script = "import json,sys,pyarrow.parquet as pq\n\
         t=pq.read_table(sys.argv[1]).to_pydict()\n\
-        print(json.dumps([[t[k][i] for k in ('approach','env_index','sequence_index','task_id','cost','prep_cost')] for i in range(len(t['cost']))]))";
+        print(json.dumps([[t[k][i] for k in ('approach','env_index','sequence_index','task_id','cost','prep_cost','prep_complete')] for i in range(len(t['cost']))]))";
     let out = std::process::Command::new(python)
         .args(["-c", script, path.to_str().unwrap()])
         .output()
@@ -104,6 +105,8 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
         xa, xb,
         "the same executions with 1 worker and with 2 workers, one killed"
     );
+    // No preparation in these approaches: no completion flag.
+    assert!(xa.iter().all(|r| r[6].is_null()));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
     for name in ["myopic", "oracle-anticipatory"] {

@@ -1,7 +1,9 @@
 //! Writing an evaluation's files, each to a temporary name then renamed.
 use crate::summary::{markdown, Summary};
 use crate::{EnvResult, EvalError};
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use arrow_array::{
+    ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array,
+};
 use arrow_schema::{DataType, Field, Schema};
 use foresight_render::plot::{Chart, Mark, Series};
 use parquet::arrow::ArrowWriter;
@@ -38,6 +40,7 @@ pub fn executions_parquet(results: &[EnvResult]) -> Result<Vec<u8>, String> {
         Field::new("task_id", DataType::Utf8, false),
         Field::new("cost", DataType::UInt64, false),
         Field::new("prep_cost", DataType::UInt64, false),
+        Field::new("prep_complete", DataType::Boolean, true),
         Field::new("planning_ms", DataType::Float64, false),
         Field::new("candidates", DataType::UInt32, false),
         Field::new("planned", DataType::UInt32, false),
@@ -63,6 +66,11 @@ pub fn executions_parquet(results: &[EnvResult]) -> Result<Vec<u8>, String> {
         )),
         Arc::new(UInt64Array::from_iter_values(
             rows.iter().map(|(_, e)| e.prep_cost),
+        )),
+        Arc::new(BooleanArray::from(
+            rows.iter()
+                .map(|(_, e)| e.prep_complete)
+                .collect::<Vec<Option<bool>>>(),
         )),
         Arc::new(Float64Array::from_iter_values(
             rows.iter().map(|(_, e)| e.planning_ms),

@@ -21,6 +21,10 @@ pub struct ApproachSummary {
     pub executions: usize,
     /// Mean preparation cost per task (idle time; 0 without preparation).
     pub avg_prep_cost_per_task: f64,
+    /// Share of preparations that reached the whole annealed placement, percent (approaches
+    /// with preparation only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prep_complete_pct: Option<f64>,
     /// Mean planning time per task, milliseconds.
     pub avg_planning_ms: f64,
     /// Mean augmented candidates per task.
@@ -50,6 +54,14 @@ pub struct Summary {
     pub learned_share_of_oracle_reduction_pct: Option<f64>,
     /// Mean cost per task index, per approach (the figure's data).
     pub cost_by_index: BTreeMap<String, Vec<f64>>,
+}
+
+/// Percentage of the executions with a preparation whose preparation was complete; `None`
+/// when none had one.
+fn percent_complete(ex: &[&foresight_anticipate::evaluate::Execution]) -> Option<f64> {
+    let prepared: Vec<bool> = ex.iter().filter_map(|e| e.prep_complete).collect();
+    (!prepared.is_empty())
+        .then(|| 100.0 * prepared.iter().filter(|&&c| c).count() as f64 / prepared.len() as f64)
 }
 
 /// The 0.975 quantile of Student's t with `df` degrees of freedom (1.96 beyond 30).
@@ -122,6 +134,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 reduction_ci95_pct: None,
                 executions: ex.len(),
                 avg_prep_cost_per_task: ex.iter().map(|e| e.prep_cost as f64).sum::<f64>() / n,
+                prep_complete_pct: percent_complete(&ex),
                 avg_planning_ms: ex.iter().map(|e| e.planning_ms).sum::<f64>() / n,
                 avg_candidates: ex.iter().map(|e| e.candidates as f64).sum::<f64>() / n,
             },
@@ -187,14 +200,14 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
 pub fn markdown(s: &Summary) -> String {
     let mut out = format!(
         "# Evaluation: {} ({} environments × {} tasks, seed {})\n\n\
-         | approach | avg cost per task | 95% CI | vs myopic | 95% CI, paired by environment | prep cost per task | executions |\n\
+         | approach | avg cost per task | 95% CI | vs myopic | 95% CI, paired by environment | prep cost per task (complete) | executions |\n\
          |---|---|---|---|---|---|---|\n",
         s.domain, s.environments, s.seq_len, s.seed
     );
     for name in &s.order {
         let a = &s.approaches[name];
         out.push_str(&format!(
-            "| {name} | {:.1} | [{:.1}, {:.1}] | {} | {} | {:.1} | {} |\n",
+            "| {name} | {:.1} | [{:.1}, {:.1}] | {} | {} | {:.1}{} | {} |\n",
             a.avg_cost_per_task,
             a.ci95[0],
             a.ci95[1],
@@ -205,6 +218,8 @@ pub fn markdown(s: &Summary) -> String {
                 (_, Some([lo, hi])) => format!("[{:+.2}%, {:+.2}%]", -hi, -lo),
             },
             a.avg_prep_cost_per_task,
+            a.prep_complete_pct
+                .map_or(String::new(), |p| format!(" ({p:.0}%)")),
             a.executions
         ));
     }

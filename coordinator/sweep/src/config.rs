@@ -504,6 +504,22 @@ mod tests {
     }
 
     #[test]
+    fn pruning_is_on_by_default_and_written_only_when_off() {
+        let on = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\n").unwrap();
+        assert!(on.jobs()[0].planner.prune_objects);
+        assert!(!on.dataset_json().to_string().contains("prune_objects"));
+        let off = parse(
+            "domain = \"home\"\nenvs = 1\nstates_per_env = 1\n[planner]\nprune_objects = false\n",
+        )
+        .unwrap();
+        assert!(!off.jobs()[0].planner.prune_objects);
+        assert!(off
+            .dataset_json()
+            .to_string()
+            .contains("\"prune_objects\":false"));
+    }
+
+    #[test]
     fn the_worker_count_is_not_part_of_the_dataset() {
         let a = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\nworkers = 1\n").unwrap();
         let b = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\nworkers = 2\n").unwrap();

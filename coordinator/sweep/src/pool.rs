@@ -237,3 +237,97 @@ impl Drop for Pool {
         }
     }
 }
+
+/// How a dispatched job ended.
+pub enum JobEnd {
+    /// Its worker replied.
+    Reply(Reply),
+    /// Its worker died on it `attempts` times (the last `status`): given up.
+    GaveUp {
+        /// Deaths on this job.
+        attempts: u32,
+        /// How the last worker ended.
+        status: String,
+    },
+}
+
+/// Sends queued jobs to idle workers in order and collects how they end; a job whose worker
+/// died goes back to the front of the queue until it has cost `max_attempts` workers. Shared
+/// by the sweep (labelling jobs) and the evaluation (environment jobs).
+pub struct Dispatcher {
+    queue: std::collections::VecDeque<usize>,
+    attempts: std::collections::HashMap<usize, u32>,
+    max_attempts: u32,
+}
+
+impl Dispatcher {
+    /// A dispatcher for the jobs at `positions`, in that order.
+    pub fn new(positions: impl IntoIterator<Item = usize>, max_attempts: u32) -> Self {
+        Self {
+            queue: positions.into_iter().collect(),
+            attempts: std::collections::HashMap::new(),
+            max_attempts,
+        }
+    }
+
+    /// One pass over the workers: each finished job is handed to `ended(position, end)`, and
+    /// each idle worker gets the next queued job (`request(position)` builds it). Returns
+    /// whether anything happened (a caller with nothing to do then sleeps briefly).
+    pub fn round(
+        &mut self,
+        pool: &mut Pool,
+        request: impl Fn(usize) -> Request,
+        mut ended: impl FnMut(usize, JobEnd),
+    ) -> Result<bool, PoolError> {
+        let mut busy = false;
+        for i in 0..pool.len() {
+            match pool.poll(i)? {
+                Some(Event::Reply { position, reply }) => {
+                    busy = true;
+                    ended(position, JobEnd::Reply(reply));
+                }
+                Some(Event::Died {
+                    position: Some(p),
+                    status,
+                }) => {
+                    busy = true;
+                    let n = self.attempts.entry(p).or_insert(0);
+                    *n += 1;
+                    tracing::warn!(
+                        "worker {i} died ({status}) during job {p}; restarted (attempt {n} of {})",
+                        self.max_attempts
+                    );
+                    if *n >= self.max_attempts {
+                        ended(
+                            p,
+                            JobEnd::GaveUp {
+                                attempts: *n,
+                                status,
+                            },
+                        );
+                    } else {
+                        self.queue.push_front(p);
+                    }
+                }
+                Some(Event::Died {
+                    position: None,
+                    status,
+                }) => {
+                    busy = true;
+                    tracing::warn!("worker {i} died ({status}) while idle; restarted");
+                }
+                None => {}
+            }
+            if pool.is_idle(i) {
+                if let Some(p) = self.queue.pop_front() {
+                    if pool.send(i, p, &request(p))? {
+                        busy = true;
+                    } else {
+                        self.queue.push_front(p);
+                    }
+                }
+            }
+        }
+        Ok(busy)
+    }
+}

@@ -1,14 +1,14 @@
 //! One coordinator run of a sweep (or of one partition of it): jobs farmed out to the worker
 //! pool, results written in job order, the manifest kept current, `--resume` continuing it.
 use crate::config::{partition_jobs, SweepConfig};
-use crate::pool::{Event, Pool, PoolError};
+use crate::pool::{Dispatcher, JobEnd, Pool, PoolError};
 use crate::writer::ShardWriter;
 use foresight_labeler::ipc::{Reply, Request};
 use foresight_labeler::{JobFailure, JobResult};
 use foresight_shards::manifest::{config_hash, Manifest, Partition, RunStats, MANIFEST_FILE};
 use foresight_shards::ShardError;
 use indicatif::{ProgressBar, ProgressStyle};
-use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -193,12 +193,11 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     );
 
     let mut stats = RunStats::default();
-    let mut queue: VecDeque<usize> = (start_position..jobs.len()).collect();
+    let mut dispatcher = Dispatcher::new(start_position..jobs.len(), MAX_JOB_ATTEMPTS);
     let mut done: BTreeMap<usize, JobResult> = BTreeMap::new();
-    let mut attempts: HashMap<usize, u32> = HashMap::new();
     let mut next_write = start_position;
-    let workers = o.workers.clamp(1, queue.len().max(1));
-    let mut pool = if queue.is_empty() {
+    let workers = o.workers.clamp(1, (jobs.len() - start_position).max(1));
+    let mut pool = if start_position == jobs.len() {
         None
     } else {
         Some(Pool::start(&o.worker_exe, workers)?)
@@ -206,67 +205,37 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     while next_write < jobs.len() {
         let mut busy = false;
         if let Some(pool) = pool.as_mut() {
-            for i in 0..pool.len() {
-                let t = Instant::now();
-                let event = pool.poll(i)?;
-                match event {
-                    Some(Event::Reply { position, reply }) => {
-                        stats.ipc_s += t.elapsed().as_secs_f64();
-                        busy = true;
-                        let result = match reply {
-                            Reply::Done(r) => *r,
-                            Reply::Rejected(reason) => failed_job(
-                                jobs[position].index,
-                                format!("worker rejected the job: {reason}"),
-                            ),
-                            Reply::Evaluated(_) => failed_job(
-                                jobs[position].index,
-                                "worker answered a labelling job with an evaluation".into(),
-                            ),
-                        };
-                        stats.labelling_s += result.micros as f64 / 1e6;
-                        bar.inc(jobs[position].states.len() as u64);
-                        done.insert(position, result);
-                    }
-                    Some(Event::Died { position, status }) => {
-                        busy = true;
-                        if let Some(p) = position {
-                            let n = attempts.entry(p).or_insert(0);
-                            *n += 1;
-                            tracing::warn!(
-                                "worker {i} died ({status}) during job {}; restarted (attempt {n} of {MAX_JOB_ATTEMPTS})",
-                                jobs[p].index
-                            );
-                            if *n >= MAX_JOB_ATTEMPTS {
-                                done.insert(
-                                    p,
-                                    failed_job(
-                                        jobs[p].index,
-                                        format!("its worker died {n} times ({status})"),
-                                    ),
-                                );
-                                bar.inc(jobs[p].states.len() as u64);
-                            } else {
-                                queue.push_front(p);
-                            }
-                        } else {
-                            tracing::warn!("worker {i} died ({status}) while idle; restarted");
+            let t = Instant::now();
+            let mut labelling_s = 0.0;
+            busy |= dispatcher.round(
+                pool,
+                |p| Request::Label(jobs[p].clone()),
+                |position, end| {
+                    let index = jobs[position].index;
+                    let result = match end {
+                        JobEnd::Reply(Reply::Done(r)) => *r,
+                        JobEnd::Reply(Reply::Rejected(reason)) => {
+                            failed_job(index, format!("worker rejected the job: {reason}"))
                         }
-                    }
-                    None => {}
-                }
-                if pool.is_idle(i) {
-                    if let Some(p) = queue.pop_front() {
-                        let t = Instant::now();
-                        if pool.send(i, p, &Request::Label(jobs[p].clone()))? {
-                            busy = true;
-                        } else {
-                            queue.push_front(p);
-                        }
-                        stats.ipc_s += t.elapsed().as_secs_f64();
-                    }
-                }
+                        JobEnd::Reply(Reply::Evaluated(_)) => failed_job(
+                            index,
+                            "worker answered a labelling job with an evaluation".into(),
+                        ),
+                        JobEnd::GaveUp { attempts, status } => failed_job(
+                            index,
+                            format!("its worker died {attempts} times ({status})"),
+                        ),
+                    };
+                    labelling_s += result.micros as f64 / 1e6;
+                    bar.inc(jobs[position].states.len() as u64);
+                    done.insert(position, result);
+                },
+            )?;
+            // Coordinator time spent on the pool: encoding, sending, receiving, decoding.
+            if busy {
+                stats.ipc_s += t.elapsed().as_secs_f64();
             }
+            stats.labelling_s += labelling_s;
         }
         let t = Instant::now();
         while let Some(result) = done.remove(&next_write) {

@@ -78,6 +78,11 @@ pub struct Execution {
     pub cost: u64,
     /// Cost of the preparation before it (0 without preparation).
     pub prep_cost: u64,
+    /// Whether that preparation reached the whole annealed placement (`None` without
+    /// preparation; `Some(false)` when planning it stopped after a prefix, see
+    /// [`crate::prepare::plan_to_placements`]).
+    #[serde(default)]
+    pub prep_complete: Option<bool>,
     /// Planning wall time, milliseconds (preparation included).
     pub planning_ms: f64,
     /// Augmented candidates generated (anticipatory approaches).
@@ -196,6 +201,7 @@ pub fn run_sequence(
     for (k, &task) in tasks.iter().enumerate() {
         let start = Instant::now();
         let mut prep_cost = 0;
+        let mut prep_complete = None;
         if matches!(approach, Approach::PrepMyopic | Approach::PrepAnticipatory) {
             let est = learned
                 .as_deref_mut()
@@ -204,6 +210,7 @@ pub fn run_sequence(
             ps.seed ^= k as u64;
             let prep = prepare(planning, est, &state, &ps)?;
             prep_cost = prep.plan.cost;
+            prep_complete = Some(prep.complete);
             state = prep.plan.end;
         }
         let (plan, candidates, planned) = match approach {
@@ -228,6 +235,7 @@ pub fn run_sequence(
             task_id: planning.env.tasks.tasks[task].task.id.clone(),
             cost: plan.cost,
             prep_cost,
+            prep_complete,
             planning_ms: start.elapsed().as_secs_f64() * 1e3,
             candidates,
             planned,

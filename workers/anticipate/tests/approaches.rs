@@ -213,8 +213,11 @@ fn sequences_run_every_approach_from_the_same_start() {
         let prep: u64 = ex.iter().map(|e| e.prep_cost).sum();
         if matches!(a, Approach::PrepMyopic | Approach::PrepAnticipatory) {
             assert!(prep > 0, "{a:?}: preparing a random state moves something");
+            // A small restaurant's placements are planned whole within the limit.
+            assert!(ex.iter().all(|e| e.prep_complete == Some(true)), "{a:?}");
         } else {
             assert_eq!(prep, 0, "{a:?}");
+            assert!(ex.iter().all(|e| e.prep_complete.is_none()), "{a:?}");
         }
     }
     // The learned approaches need an estimator.

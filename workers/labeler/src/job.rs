@@ -90,6 +90,18 @@ pub struct PlannerSettings {
     /// Expansion limit per task.
     #[serde(default)]
     pub max_expansions: Option<u64>,
+    /// Irrelevant-object pruning before each search (default on; it keeps optimal costs and
+    /// solvability, docs/BENCHMARKS.md). Written only when off, so older configurations keep
+    /// their hash.
+    #[serde(default = "default_prune", skip_serializing_if = "is_default_prune")]
+    pub prune_objects: bool,
+}
+
+fn default_prune() -> bool {
+    true
+}
+fn is_default_prune(v: &bool) -> bool {
+    *v
 }
 
 fn default_search() -> String {
@@ -113,6 +125,7 @@ impl Default for PlannerSettings {
             weight: default_weight(),
             timeout_s: default_timeout(),
             max_expansions: None,
+            prune_objects: default_prune(),
         }
     }
 }

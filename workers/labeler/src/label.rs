@@ -35,7 +35,7 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         time_limit: Some(Duration::from_secs_f64(p.timeout_s)),
         expansion_limit: p.max_expansions,
         memory_limit: None,
-        prune_objects: true,
+        prune_objects: p.prune_objects,
     };
     (config, p.heuristic == "auto" && kind == SearchKind::Astar)
 }
