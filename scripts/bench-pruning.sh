@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Irrelevant-object pruning in labelling: the same sweeps with `[planner] prune_objects` on and
-# off, REPS interleaved runs each on one worker (default 3), medians. Two restaurant sizes: the
-# default (3 tables, 12 items) and a large one (8 tables, 3 copies, 16 extra categories: 19
-# locations, 54 items). Prints wall time, records/s, the mean label (satisficing plans may
-# differ with fewer operators) and the speed-up.
+# off, REPS interleaved runs each on one worker (default 3), medians. Two restaurant sizes: 4
+# default restaurants (3 tables, 12 items) and 1 large one (8 tables, 3 copies, 16 extra
+# categories: 19 locations, 54 items; ~6 s a state). Prints wall time, records/s, the mean
+# label (satisficing plans may differ with fewer operators) and the speed-up.
 # Usage: scripts/bench-pruning.sh [REPS]   (STATES=N states per environment, default 6)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +19,7 @@ for size in default large; do
       echo "sweep_id = \"bench-pruning-$size\""
       echo 'domain = "restaurant"'
       echo 'seed = 1'
-      echo 'envs = 4'
+      if [ "$size" = large ]; then echo 'envs = 1'; else echo 'envs = 4'; fi
       echo "states_per_env = $STATES"
       echo 'states_per_job = 3'
       if [ "$size" = large ]; then

@@ -1,7 +1,7 @@
 //! LM-cut (Helmert & Domshlak 2009): repeatedly find a cut of the justification graph between
 //! the current state and the goal, add its cheapest operator cost, and discount the cut
 //! (admissible, and the usual choice for optimal planning).
-use super::relaxed::{Combine, Exploration, RelaxedTask, INFINITE};
+use super::relaxed::{Combine, Exploration, PreconditionChoice, RelaxedTask, INFINITE};
 use super::{Evaluation, Heuristic};
 use crate::ground::State;
 
@@ -11,7 +11,7 @@ pub struct LmCut {
     base_costs: Vec<u64>,
     costs: Vec<u64>,
     exploration: Exploration,
-    pcf: Vec<u32>,
+    pcf: PreconditionChoice,
     in_goal_zone: Vec<bool>,
     reached: Vec<bool>,
     producers: Vec<Vec<u32>>,
@@ -27,13 +27,13 @@ impl LmCut {
                 producers[a as usize].push(i as u32);
             }
         }
-        let (n_ops, n_facts) = (task.ops.len(), task.facts);
+        let n_facts = task.facts;
         Self {
             task,
             costs: base_costs.clone(),
             base_costs,
             exploration: Exploration::default(),
-            pcf: vec![0; n_ops],
+            pcf: PreconditionChoice::default(),
             in_goal_zone: vec![false; n_facts],
             reached: vec![false; n_facts],
             producers,
@@ -59,14 +59,16 @@ impl Heuristic for LmCut {
         }
         // Precondition choice: the most expensive precondition of each reached operator
         // (kept up to date by the incremental updates below).
+        self.pcf.reset(self.task.ops.len(), self.task.facts);
         let fc = &self.exploration.fact_cost;
         for (i, o) in self.task.ops.iter().enumerate() {
             if self.exploration.reached(i) {
-                self.pcf[i] = *o
+                let p = *o
                     .pre
                     .iter()
                     .max_by_key(|&&p| fc[p as usize])
                     .expect("non-empty pre");
+                self.pcf.set(i, p);
             }
         }
         loop {
@@ -81,7 +83,7 @@ impl Heuristic for LmCut {
                 for &o in &self.producers[f as usize] {
                     let o = o as usize;
                     if self.exploration.reached(o) && self.costs[o] == 0 {
-                        let p = self.pcf[o] as usize;
+                        let p = self.pcf.of_op[o] as usize;
                         if !self.in_goal_zone[p] {
                             self.in_goal_zone[p] = true;
                             stack.push(p as u32);
@@ -98,11 +100,8 @@ impl Heuristic for LmCut {
             }
             let mut cut = Vec::new();
             while let Some(f) = stack.pop() {
-                for &o in &self.task.consumers[f as usize] {
+                for &o in &self.pcf.ops_of[f as usize] {
                     let oi = o as usize;
-                    if !self.exploration.reached(oi) || self.pcf[oi] != f {
-                        continue;
-                    }
                     for &a in &self.task.ops[oi].add {
                         if self.in_goal_zone[a as usize] {
                             cut.push(oi);

@@ -178,6 +178,50 @@ pub struct Exploration {
     unsatisfied: Vec<u32>,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
     initial: Vec<u32>,
+    scratch: Vec<u32>,
+}
+
+/// Each reached operator's costliest precondition (LM-cut's precondition choice function),
+/// indexed both ways so that updates and the cut search visit only the operators whose
+/// choice a fact is, not every consumer of it (facts like `robot-at` have thousands).
+#[derive(Debug, Clone, Default)]
+pub struct PreconditionChoice {
+    /// The chosen precondition of each operator (`u32::MAX`: none yet).
+    pub of_op: Vec<u32>,
+    /// The operators whose chosen precondition each fact is.
+    pub ops_of: Vec<Vec<u32>>,
+    slot: Vec<u32>,
+}
+
+impl PreconditionChoice {
+    /// No choices, for `ops` operators over `facts` facts.
+    pub fn reset(&mut self, ops: usize, facts: usize) {
+        self.of_op.clear();
+        self.of_op.resize(ops, u32::MAX);
+        self.slot.resize(ops, 0);
+        self.ops_of.resize_with(facts, Vec::new);
+        self.ops_of.iter_mut().for_each(Vec::clear);
+    }
+
+    /// Chooses precondition `f` for operator `o`.
+    pub fn set(&mut self, o: usize, f: u32) {
+        let old = self.of_op[o];
+        if old == f {
+            return;
+        }
+        if old != u32::MAX {
+            let list = &mut self.ops_of[old as usize];
+            let at = self.slot[o] as usize;
+            list.swap_remove(at);
+            if let Some(&moved) = list.get(at) {
+                self.slot[moved as usize] = at as u32;
+            }
+        }
+        let list = &mut self.ops_of[f as usize];
+        self.slot[o] = list.len() as u32;
+        list.push(o as u32);
+        self.of_op[o] = f;
+    }
 }
 
 impl Exploration {
@@ -271,22 +315,23 @@ impl Exploration {
         task: &RelaxedTask,
         costs: &[u64],
         changed: &[usize],
-        pcf: &mut [u32],
+        pcf: &mut PreconditionChoice,
     ) -> u64 {
         self.heap.clear();
         for &o in changed {
             let v = self.op_pre_cost[o].saturating_add(costs[o]);
             self.relax_effects(task, o, v);
         }
+        let mut chosen = std::mem::take(&mut self.scratch);
         while let Some(Reverse((c, f))) = self.heap.pop() {
             if c > self.fact_cost[f as usize] {
                 continue;
             }
-            for &o in &task.consumers[f as usize] {
+            // Only the operators whose costliest precondition this fact was can get cheaper.
+            chosen.clear();
+            chosen.extend_from_slice(&pcf.ops_of[f as usize]);
+            for &o in &chosen {
                 let o = o as usize;
-                if self.unsatisfied[o] != 0 || pcf[o] != f {
-                    continue;
-                }
                 // The costliest precondition got cheaper: find the costliest now.
                 let (p, new_max) = task.ops[o]
                     .pre
@@ -294,7 +339,7 @@ impl Exploration {
                     .map(|&p| (p, self.fact_cost[p as usize]))
                     .max_by_key(|&(_, c)| c)
                     .expect("non-empty pre");
-                pcf[o] = p;
+                pcf.set(o, p);
                 if new_max < self.op_pre_cost[o] {
                     self.op_pre_cost[o] = new_max;
                     let v = new_max.saturating_add(costs[o]);
@@ -302,6 +347,7 @@ impl Exploration {
                 }
             }
         }
+        self.scratch = chosen;
         self.fact_cost[task.goal_fact as usize]
     }
 
