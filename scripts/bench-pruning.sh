@@ -3,7 +3,8 @@
 # off, REPS interleaved runs each on one worker (default 3), medians. Two restaurant sizes: 4
 # default restaurants (3 tables, 12 items) and 1 large one (8 tables, 3 copies, 16 extra
 # categories: 19 locations, 54 items; ~6 s a state). Prints wall time, records/s, the mean
-# label (satisficing plans may differ with fewer operators) and the speed-up.
+# label (satisficing plans may differ with fewer operators), failed states (a task over the
+# 10 s limit) and the speed-up.
 # Usage: scripts/bench-pruning.sh [REPS]   (STATES=N states per environment, default 6)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,8 +34,9 @@ for rep in $(seq 1 "$REPS"); do
   for size in default large; do
     for prune in true false; do
       out="$tmp/run-$size-$prune-$rep"
+      # A state whose task times out fails (listed, counted below); the sweep goes on.
       "$BIN" sweep --config "$tmp/$size-$prune.toml" --out "$out" --workers 1 --json \
-        > "$tmp/$size-$prune-$rep.json"
+        > "$tmp/$size-$prune-$rep.json" 2> /dev/null || true
       "$BIN" replay "$out" --json > "$tmp/$size-$prune-$rep.replay.json"
       rm -rf "$out"
     done
@@ -43,7 +45,7 @@ done
 python3 - "$tmp" "$REPS" <<'PY'
 import json, statistics, sys
 tmp, reps = sys.argv[1], int(sys.argv[2])
-print(f"{'restaurant':<10} {'pruning':>7} {'records':>7} {'wall s':>8} {'records/s':>9} {'mean label':>10} {'speed-up':>8}")
+print(f"{'restaurant':<10} {'pruning':>7} {'records':>7} {'failed':>6} {'wall s':>8} {'records/s':>9} {'mean label':>10} {'speed-up':>8}")
 for size in ("default", "large"):
     walls = {}
     for prune in ("true", "false"):
@@ -53,5 +55,5 @@ for size in ("default", "large"):
         walls[prune] = wall
         rate = statistics.median(r["stats"]["records_per_s"] for r in runs)
         up = f"{walls['false'] / walls['true']:.2f}x" if prune == "false" else ""
-        print(f"{size:<10} {'on' if prune == 'true' else 'off':>7} {runs[0]['records']:>7} {wall:>8.2f} {rate:>9.2f} {replay['label_mean']:>10.1f} {up:>8}")
+        print(f"{size:<10} {'on' if prune == 'true' else 'off':>7} {runs[0]['records']:>7} {runs[0]['failures']:>6} {wall:>8.2f} {rate:>9.2f} {replay['label_mean']:>10.1f} {up:>8}")
 PY

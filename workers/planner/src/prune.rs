@@ -147,18 +147,14 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 continue;
             }
             // 3. Operators that go: effects outside X only as harmless deletes or token moves.
-            let outside_adds: Vec<u32> = op
-                .add
-                .iter()
-                .copied()
-                .filter(|&a| !mentions_x(&in_x, a))
-                .collect();
-            let outside_dels: Vec<u32> = op
-                .del
-                .iter()
-                .copied()
-                .filter(|&a| !mentions_x(&in_x, a))
-                .collect();
+            let outside = |atoms: &[u32]| -> Vec<u32> {
+                atoms
+                    .iter()
+                    .copied()
+                    .filter(|&a| !mentions_x(&in_x, a))
+                    .collect()
+            };
+            let (outside_adds, outside_dels) = (outside(&op.add), outside(&op.del));
             // Outside adds: atoms that only get in the way, or the token leaving X (to the
             // atom every entry took it from). Outside deletes: atoms nothing needs false or
             // that only get in the way, or the token entering X (from that atom).
