@@ -15,7 +15,8 @@
 //!    the token of an exactly-one group (found here, e.g.
 //!    `hand-free` / `holding ?i`) from one shared atom g₀ into X and back to g₀ (`pick` and
 //!    `place` of an X item); the pruned plan then keeps g₀ true while the original held an X
-//!    item, and no other operator can touch the group meanwhile, since each needs a group atom;
+//!    item, and no other operator can touch the group meanwhile, since each needs a group atom
+//!    (groups are kept disjoint, so a move between two outside atoms of a group is caught);
 //! 4. the group's token is not on an X atom initially (an item already in hand stays relevant).
 //!
 //! Then, step by step, the pruned plan (which also skips operators that would undo an
@@ -265,7 +266,7 @@ fn token_returns_to(
 /// The exactly-one group containing `seed`, grown from the operators that move truth into and
 /// out of it and then checked (each operator deletes as many members as it adds, at most one,
 /// the deleted one among its preconditions; exactly one member true initially). `None` when
-/// `seed` is in no such group. Memoised by seed.
+/// `seed` is in no such group, or in one overlapping a group found earlier. Memoised by seed.
 fn group_of<'a>(
     task: &GroundTask,
     seed: u32,
@@ -281,10 +282,18 @@ fn group_of<'a>(
     {
         return groups.values().flatten().nth(found);
     }
-    groups
-        .entry(seed)
-        .or_insert_with(|| grow_group(task, seed, adders, deleters, init))
-        .as_ref()
+    if !groups.contains_key(&seed) {
+        // Groups are kept disjoint, so that every atom has one group and one token argument:
+        // a group that would share an atom with one found before is not used.
+        let grown = grow_group(task, seed, adders, deleters, init).filter(|g| {
+            !groups
+                .values()
+                .flatten()
+                .any(|h| g.member.iter().zip(&h.member).any(|(&a, &b)| a && b))
+        });
+        groups.insert(seed, grown);
+    }
+    groups.get(&seed).and_then(|g| g.as_ref())
 }
 
 fn grow_group(
