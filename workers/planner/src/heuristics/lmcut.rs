@@ -61,10 +61,11 @@ impl Heuristic for LmCut {
         // (kept up to date by the incremental updates below).
         self.pcf.reset(self.task.ops.len(), self.task.facts);
         let fc = &self.exploration.fact_cost;
-        for (i, o) in self.task.ops.iter().enumerate() {
+        for i in 0..self.task.ops.len() {
             if self.exploration.reached(i) {
-                let p = *o
-                    .pre
+                let p = *self
+                    .task
+                    .pre_of(i)
                     .iter()
                     .max_by_key(|&&p| fc[p as usize])
                     .expect("non-empty pre");
@@ -102,7 +103,7 @@ impl Heuristic for LmCut {
             while let Some(f) = stack.pop() {
                 for &o in &self.pcf.ops_of[f as usize] {
                     let oi = o as usize;
-                    for &a in &self.task.ops[oi].add {
+                    for &a in self.task.adds_of(oi) {
                         if self.in_goal_zone[a as usize] {
                             cut.push(oi);
                         } else if !self.reached[a as usize] {

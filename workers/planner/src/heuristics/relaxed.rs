@@ -41,9 +41,62 @@ pub struct RelaxedTask {
     pub goal_fact: u32,
     /// For each fact, the operators that need it.
     pub consumers: Vec<Vec<u32>>,
+    /// The propagation's hot loops read operators' preconditions, effects and consumers from
+    /// these contiguous copies (`Vec`s of `Vec`s cost a cache miss per operator).
+    flat: FlatTask,
+}
+
+/// Compressed-row copies of the operators' preconditions and adds and the facts' consumers.
+#[derive(Debug, Clone, Default)]
+struct FlatTask {
+    pre_start: Vec<u32>,
+    pre: Vec<u32>,
+    add_start: Vec<u32>,
+    add: Vec<u32>,
+    consumer_start: Vec<u32>,
+    consumer: Vec<u32>,
+}
+
+impl FlatTask {
+    fn new(ops: &[RelaxedOp], consumers: &[Vec<u32>]) -> Self {
+        let mut f = FlatTask::default();
+        for o in ops {
+            f.pre_start.push(f.pre.len() as u32);
+            f.pre.extend_from_slice(&o.pre);
+            f.add_start.push(f.add.len() as u32);
+            f.add.extend_from_slice(&o.add);
+        }
+        f.pre_start.push(f.pre.len() as u32);
+        f.add_start.push(f.add.len() as u32);
+        for c in consumers {
+            f.consumer_start.push(f.consumer.len() as u32);
+            f.consumer.extend_from_slice(c);
+        }
+        f.consumer_start.push(f.consumer.len() as u32);
+        f
+    }
 }
 
 impl RelaxedTask {
+    /// Operator `o`'s preconditions (the same as `ops[o].pre`, contiguous in memory).
+    #[inline]
+    pub fn pre_of(&self, o: usize) -> &[u32] {
+        &self.flat.pre[self.flat.pre_start[o] as usize..self.flat.pre_start[o + 1] as usize]
+    }
+
+    /// Operator `o`'s add effects (the same as `ops[o].add`).
+    #[inline]
+    pub fn adds_of(&self, o: usize) -> &[u32] {
+        &self.flat.add[self.flat.add_start[o] as usize..self.flat.add_start[o + 1] as usize]
+    }
+
+    /// The operators needing fact `f` (the same as `consumers[f]`).
+    #[inline]
+    pub fn consumers_of(&self, f: usize) -> &[u32] {
+        &self.flat.consumer
+            [self.flat.consumer_start[f] as usize..self.flat.consumer_start[f + 1] as usize]
+    }
+
     /// The relaxation of `task` with `goal`.
     pub fn new(task: &GroundTask, goal: &GoalSpec) -> Self {
         let all: Vec<u32> = (0..task.operators.len() as u32).collect();
@@ -116,6 +169,7 @@ impl RelaxedTask {
                 consumers[p as usize].push(i as u32);
             }
         }
+        let flat = FlatTask::new(&ops, &consumers);
         RelaxedTask {
             ops,
             facts,
@@ -124,6 +178,7 @@ impl RelaxedTask {
             true_fact,
             goal_fact,
             consumers,
+            flat,
         }
     }
 
@@ -293,7 +348,7 @@ impl Exploration {
     /// Fact `f` has its final cost `c`: count it in the operators that need it and relax the
     /// effects of those it completes.
     fn settle(&mut self, task: &RelaxedTask, f: u32, c: u64, costs: &[u64], combine: Combine) {
-        for &o in &task.consumers[f as usize] {
+        for &o in task.consumers_of(f as usize) {
             let o = o as usize;
             self.op_pre_cost[o] = match combine {
                 Combine::Max => self.op_pre_cost[o].max(c),
@@ -333,8 +388,8 @@ impl Exploration {
             for &o in &chosen {
                 let o = o as usize;
                 // The costliest precondition got cheaper: find the costliest now.
-                let (p, new_max) = task.ops[o]
-                    .pre
+                let (p, new_max) = task
+                    .pre_of(o)
                     .iter()
                     .map(|&p| (p, self.fact_cost[p as usize]))
                     .max_by_key(|&(_, c)| c)
@@ -353,7 +408,7 @@ impl Exploration {
 
     /// Offers cost `v` through operator `o` to each of its effects, queueing those it lowers.
     fn relax_effects(&mut self, task: &RelaxedTask, o: usize, v: u64) {
-        for &a in &task.ops[o].add {
+        for &a in task.adds_of(o) {
             if v < self.fact_cost[a as usize] {
                 self.fact_cost[a as usize] = v;
                 self.supporter[a as usize] = o as u32;
