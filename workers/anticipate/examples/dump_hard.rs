@@ -1,29 +1,19 @@
 //! Writes the PDDL of a task from a prepared sequence state (a hard case for the planner).
 //! `dump_hard MODEL LAYOUTS ENV_SEED TASK_ID OUT_DIR`
 use foresight_anticipate::prepare::{prepare, PrepareSettings};
-use foresight_anticipate::{Learned, Planning};
-use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+use foresight_anticipate::Learned;
+use foresight_world::restaurant;
+
+mod common;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let model = foresight_gnn::Estimator::load(std::path::Path::new(&a[1])).unwrap();
     let layouts = restaurant::load_layouts(std::path::Path::new(&a[2])).unwrap();
     let seed: u64 = a[3].parse().unwrap();
-    let env = restaurant::generate(
-        1000 + seed,
-        RestaurantSettings::default(),
-        LayoutSource::File {
-            path: &a[2],
-            layouts: &layouts,
-        },
-    )
-    .unwrap();
-    let mut state = foresight_world::states::random_state(&env, seed).unwrap();
     let config = foresight_anticipate::evaluate::evaluation_search(10.0);
-    let mut p = Planning::new(env.clone(), config, false).unwrap();
-    for task in foresight_anticipate::evaluate::task_sequence(&p, 20, seed) {
-        state = p.plan_task(&state, task).unwrap().end;
-    }
+    let (mut p, state) = common::sequence_state(&a[2], &layouts, seed, 20, config);
+    let env = p.env.clone();
     let mut est = Learned::new(model);
     let prep = prepare(
         &mut p,

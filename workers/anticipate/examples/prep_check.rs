@@ -3,10 +3,12 @@
 //! `prep_check MODEL_DIR|oracle LAYOUTS.json ENVS STEPS [WARMUP [FIRST_ENV]]`: with WARMUP, the state checked is
 //! the one a myopic robot leaves after WARMUP tasks of the distribution (a sequence state).
 use foresight_anticipate::prepare::{prepare, PrepareSettings};
-use foresight_anticipate::{Learned, Planning};
+use foresight_anticipate::Learned;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{SearchConfig, SearchKind};
-use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+use foresight_world::restaurant;
+
+mod common;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -26,20 +28,7 @@ fn main() {
     };
     println!("env  V^(start) V(start)  V^(prep) V(prep)  prep_cost");
     for seed in first..first + envs {
-        let env = restaurant::generate(
-            1000 + seed,
-            RestaurantSettings::default(),
-            LayoutSource::File {
-                path: &a[2],
-                layouts: &layouts,
-            },
-        )
-        .unwrap();
-        let mut state = foresight_world::states::random_state(&env, seed).unwrap();
-        let mut p = Planning::new(env, config.clone(), false).unwrap();
-        for task in foresight_anticipate::evaluate::task_sequence(&p, warmup, seed) {
-            state = p.plan_task(&state, task).unwrap().end;
-        }
+        let (mut p, state) = common::sequence_state(&a[2], &layouts, seed, warmup, config.clone());
         let mut learned = model.clone().map(Learned::new);
         let mut oracle = foresight_anticipate::Oracle;
         let est: &mut dyn foresight_anticipate::CostEstimator = match &mut learned {
