@@ -89,7 +89,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": stats.micros as f64 / 1000.0,
         "parse_ms": parsed.as_secs_f64() * 1000.0, "ground_ms": grounded.as_secs_f64() * 1000.0,
         "operators": task.operators.len(), "atoms": task.atoms.len(),
-        "pruned_operators": stats.pruned_operators,
+        "pruned_operators": stats.pruned_operators, "heuristic_work": stats.heuristic_work,
     });
     match outcome {
         SearchOutcome::Solved { plan, cost } => {

@@ -71,6 +71,8 @@ pub struct SearchStats {
     pub micros: u64,
     /// Operators left out by object pruning.
     pub pruned_operators: u64,
+    /// The heuristic's work in deterministic units, where it counts it ([`Heuristic::work`]).
+    pub heuristic_work: u64,
 }
 
 /// Why a search stopped.
@@ -107,6 +109,19 @@ pub fn search(
     goal: &GoalSpec,
     config: &SearchConfig,
 ) -> (Outcome, SearchStats) {
+    search_with_work_limit(task, init, goal, config, None)
+}
+
+/// [`search`] that also stops (`LimitReached`) once the heuristic has done `work_limit` units
+/// of work ([`Heuristic::work`]): a budget that, unlike a time limit, ends at the same state
+/// on any machine, so that what follows is deterministic.
+pub fn search_with_work_limit(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+    work_limit: Option<u64>,
+) -> (Outcome, SearchStats) {
     let start = Instant::now();
     let mut stats = SearchStats::default();
     let pruning = if config.prune_objects {
@@ -126,8 +141,12 @@ pub fn search(
         config,
         h.as_mut(),
         &mut stats,
-        start,
+        Limits {
+            start,
+            work: work_limit,
+        },
     );
+    stats.heuristic_work = h.work();
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)
 }
@@ -228,6 +247,14 @@ fn applicable(op: &Operator, s: &State) -> bool {
     op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
 }
 
+/// Limits of one search beyond its configuration.
+struct Limits {
+    /// When it started (for the time limit).
+    start: Instant,
+    /// Most heuristic work ([`Heuristic::work`]).
+    work: Option<u64>,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run(
     task: &GroundTask,
@@ -237,8 +264,9 @@ fn run(
     config: &SearchConfig,
     h: &mut dyn Heuristic,
     stats: &mut SearchStats,
-    start: Instant,
+    limits: Limits,
 ) -> Outcome {
+    let start = limits.start;
     if goal.clauses.is_empty() {
         return Outcome::Unsolvable;
     }
@@ -383,6 +411,9 @@ fn run(
             if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
                 return Outcome::Timeout;
             }
+            if limits.work.is_some_and(|w| h.work() >= w) {
+                return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
+            }
             let e = h.evaluate(&next);
             stats.evaluated += 1;
             let Some(hv) = e.value else { continue };
@@ -457,6 +488,7 @@ pub fn satisficing(
     stats.generated += more.generated;
     stats.evaluated += more.evaluated;
     stats.reopened += more.reopened;
+    stats.heuristic_work += more.heuristic_work;
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)
 }
@@ -464,10 +496,18 @@ pub fn satisficing(
 /// Expansions A* + hmax gets in [`optimal_portfolio`] before A* + LM-cut takes over.
 pub const PORTFOLIO_HMAX_EXPANSIONS: u64 = 1000;
 
+/// Work (operator visits of the hmax propagation) A* + hmax gets in [`optimal_portfolio`] at
+/// most: measured 2.5 s on a 31-location serve-coffee (36,000 operators, 5,118 evaluations;
+/// the quarter of a 10 s limit that a time-based switch used to give), but the same on every
+/// machine and under any load. Elsewhere the 1,000 expansions come first.
+pub const PORTFOLIO_HMAX_WORK: u64 = 1_000_000_000;
+
 /// Optimal planning with two admissible configurations in turn: A* + hmax (cheap per state,
 /// enough when the relaxation is nearly exact, e.g. single placements in large homes) for
-/// [`PORTFOLIO_HMAX_EXPANSIONS`] expansions or a quarter of the time limit, then A* + LM-cut
-/// for the rest. Both are optimal, so the plan is; an Unsolvable from either is final.
+/// [`PORTFOLIO_HMAX_EXPANSIONS`] expansions or [`PORTFOLIO_HMAX_WORK`] units of heuristic
+/// work, then A* + LM-cut for the rest. Both are optimal, so the plan is; an Unsolvable from
+/// either is final. The switch does not depend on time, so the plan found is the same on any
+/// machine (unless the overall time limit ends the search).
 pub fn optimal_portfolio(
     task: &GroundTask,
     init: &State,
@@ -479,7 +519,7 @@ pub fn optimal_portfolio(
         kind: SearchKind::Astar,
         heuristic: HeuristicKind::Hmax,
         preferred_operators: false,
-        time_limit: config.time_limit.map(|t| t / 4),
+        time_limit: config.time_limit,
         expansion_limit: Some(
             config
                 .expansion_limit
@@ -490,8 +530,12 @@ pub fn optimal_portfolio(
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
     };
-    let (outcome, mut stats) = search(task, init, goal, &first);
-    if matches!(outcome, Outcome::Solved { .. } | Outcome::Unsolvable) {
+    let (outcome, mut stats) =
+        search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
+    if matches!(
+        outcome,
+        Outcome::Solved { .. } | Outcome::Unsolvable | Outcome::Timeout
+    ) {
         return (outcome, stats);
     }
     let second = SearchConfig {
@@ -510,6 +554,7 @@ pub fn optimal_portfolio(
     stats.generated += more.generated;
     stats.evaluated += more.evaluated;
     stats.reopened += more.reopened;
+    stats.heuristic_work += more.heuristic_work;
     stats.initial_h = stats.initial_h.max(more.initial_h);
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)

@@ -259,3 +259,44 @@ fn satisficing_search_leaves_ff_plateaus() {
         cost
     );
 }
+
+/// A work budget ends a search at the same state every time (unlike a time budget), and the
+/// optimal portfolio switches on it: its result does not depend on the time limit.
+#[test]
+fn work_limits_are_deterministic() {
+    use foresight_planner::search::{optimal_portfolio, search_with_work_limit};
+    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+    let p = parse_problem(
+        "p.pddl",
+        &problem(
+            5,
+            &[4, 3, 1],
+            "(and (at b0 p0) (at b1 p0) (at b2 p0) (free))",
+        ),
+    )
+    .unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let init = task.initial_state(&p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    let hmax = astar(HeuristicKind::Hmax);
+    let (full, full_stats) = search_with_work_limit(&task, &init, &goal, &hmax, None);
+    assert!(matches!(full, Outcome::Solved { .. }));
+    let budget = full_stats.heuristic_work / 2;
+    let (a, sa) = search_with_work_limit(&task, &init, &goal, &hmax, Some(budget));
+    let (b, sb) = search_with_work_limit(&task, &init, &goal, &hmax, Some(budget));
+    assert!(
+        matches!(a, Outcome::LimitReached(ref m) if m.contains("work limit")),
+        "{a:?}"
+    );
+    assert_eq!(
+        (a, sa.expanded, sa.evaluated),
+        (b, sb.expanded, sb.evaluated)
+    );
+    let with_time = |secs| SearchConfig {
+        time_limit: Some(std::time::Duration::from_secs(secs)),
+        ..SearchConfig::default()
+    };
+    let (x, sx) = optimal_portfolio(&task, &init, &goal, &with_time(60));
+    let (y, sy) = optimal_portfolio(&task, &init, &goal, &with_time(3600));
+    assert_eq!((x, sx.expanded), (y, sy.expanded));
+}

@@ -47,4 +47,7 @@ impl Heuristic for Propagation {
     fn admissible(&self) -> bool {
         self.combine == Combine::Max
     }
+    fn work(&self) -> u64 {
+        self.exploration.work
+    }
 }

@@ -23,6 +23,11 @@ pub trait Heuristic {
     fn evaluate(&mut self, state: &State) -> Evaluation;
     /// Whether it never overestimates (so A* with it is optimal).
     fn admissible(&self) -> bool;
+    /// Work done so far in deterministic units (operator visits), where the heuristic counts
+    /// it; 0 otherwise.
+    fn work(&self) -> u64 {
+        0
+    }
 }
 
 /// The heuristics by name.

@@ -234,6 +234,9 @@ pub struct Exploration {
     heap: BinaryHeap<Reverse<(u64, u32)>>,
     initial: Vec<u32>,
     scratch: Vec<u32>,
+    /// Operator visits so far, over every run: a measure of work that, unlike time, is the
+    /// same on every machine and under any load.
+    pub work: u64,
 }
 
 /// Each reached operator's costliest precondition (LM-cut's precondition choice function),
@@ -348,6 +351,7 @@ impl Exploration {
     /// Fact `f` has its final cost `c`: count it in the operators that need it and relax the
     /// effects of those it completes.
     fn settle(&mut self, task: &RelaxedTask, f: u32, c: u64, costs: &[u64], combine: Combine) {
+        self.work += task.consumers_of(f as usize).len() as u64;
         for &o in task.consumers_of(f as usize) {
             let o = o as usize;
             self.op_pre_cost[o] = match combine {
