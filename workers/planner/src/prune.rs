@@ -96,8 +96,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
     }
     let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
     let mut in_x = vec![true; n_objects];
-    let mentions_x =
-        |in_x: &[bool], a: u32| task.atoms[a as usize].1.iter().any(|&o| in_x[o as usize]);
+    let mentions_x = |in_x: &[bool], a: u32| mentions(task, in_x, a);
     let has_x_arg =
         |in_x: &[bool], op: usize| task.operators[op].args.iter().any(|&o| in_x[o as usize]);
     let remove_atom_objects = |in_x: &mut [bool], a: u32, changed: &mut bool| {
@@ -229,6 +228,11 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
     }
 }
 
+/// Whether atom `a` mentions an object of X.
+fn mentions(task: &GroundTask, in_x: &[bool], a: u32) -> bool {
+    task.atoms[a as usize].1.iter().any(|&o| in_x[o as usize])
+}
+
 /// Whether, within group `g`, every operator that moves the token from an X atom to an atom
 /// outside X moves it to `g0`, and every operator that moves it from outside X into X takes
 /// it from `g0`: then an X object holding the token always gives it back where it got it.
@@ -239,7 +243,7 @@ fn token_returns_to(
     g0: u32,
     adders: &[Vec<u32>],
 ) -> bool {
-    let mentions_x = |a: u32| task.atoms[a as usize].1.iter().any(|&o| in_x[o as usize]);
+    let mentions_x = |a: u32| mentions(task, in_x, a);
     // Entries into X: an operator adding an X member of the group.
     for (a, _) in g.member.iter().enumerate().filter(|(_, &m)| m) {
         let a = a as u32;

@@ -39,8 +39,6 @@ pub struct RelaxedTask {
     pub true_fact: u32,
     /// The artificial goal fact.
     pub goal_fact: u32,
-    /// For each fact, the operators that need it.
-    pub consumers: Vec<Vec<u32>>,
     /// The propagation's hot loops read operators' preconditions, effects and consumers from
     /// these contiguous copies (`Vec`s of `Vec`s cost a cache miss per operator).
     flat: FlatTask,
@@ -90,7 +88,7 @@ impl RelaxedTask {
         &self.flat.add[self.flat.add_start[o] as usize..self.flat.add_start[o + 1] as usize]
     }
 
-    /// The operators needing fact `f` (the same as `consumers[f]`).
+    /// The operators needing fact `f`.
     #[inline]
     pub fn consumers_of(&self, f: usize) -> &[u32] {
         &self.flat.consumer
@@ -177,7 +175,6 @@ impl RelaxedTask {
             complements,
             true_fact,
             goal_fact,
-            consumers,
             flat,
         }
     }
