@@ -11,6 +11,7 @@
 
 pub mod ground;
 pub mod heuristics;
+pub mod invariants;
 pub mod pddl;
 pub mod plan;
 pub mod problem;
