@@ -325,8 +325,4 @@ pub struct PlanArgs {
     /// optimality either way).
     #[arg(long)]
     pub no_pruning: bool,
-    /// hmax and LM-cut without the facts pairing the robot's location with what it carries
-    /// (for comparisons; admissible either way).
-    #[arg(long)]
-    pub no_conjunctions: bool,
 }

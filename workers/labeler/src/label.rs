@@ -36,7 +36,6 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         expansion_limit: p.max_expansions,
         memory_limit: None,
         prune_objects: p.prune_objects,
-        conjunctions: true,
     };
     (config, p.heuristic == "auto" && kind == SearchKind::Astar)
 }

@@ -11,7 +11,6 @@
 
 pub mod ground;
 pub mod heuristics;
-pub mod invariants;
 pub mod pddl;
 pub mod plan;
 pub mod problem;

@@ -25,7 +25,6 @@
 //! stays applicable and the goal still holds. X starts as every object and loses the
 //! objects of each violation until none is left (a fixpoint, so the result is deterministic).
 use crate::ground::{test, GoalSpec, GroundTask, State};
-use crate::invariants::{atom_operators, grow_group, Group};
 use std::collections::HashMap;
 
 /// Which operators a search needs for one initial state and goal.
@@ -45,6 +44,12 @@ impl Pruning {
             kept: (0..task.operators.len() as u32).collect(),
         }
     }
+}
+
+/// An exactly-one group: atoms of which every reachable state has exactly one true.
+#[derive(Debug, Clone)]
+struct Group {
+    member: Vec<bool>,
 }
 
 /// Finds the operators worth searching from `init` to `goal` (see the module comment).
@@ -79,7 +84,16 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             }
         }
     }
-    let (adders, deleters) = atom_operators(task);
+    let mut adders: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
+    let mut deleters: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
+    for (i, o) in task.operators.iter().enumerate() {
+        for &a in &o.add {
+            adders[a as usize].push(i as u32);
+        }
+        for &d in &o.del {
+            deleters[d as usize].push(i as u32);
+        }
+    }
     let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
     let mut in_x = vec![true; n_objects];
     let mentions_x = |in_x: &[bool], a: u32| mentions(task, in_x, a);
@@ -284,4 +298,86 @@ fn group_of<'a>(
         groups.insert(seed, grown);
     }
     groups.get(&seed).and_then(|g| g.as_ref())
+}
+
+fn grow_group(
+    task: &GroundTask,
+    seed: u32,
+    adders: &[Vec<u32>],
+    deleters: &[Vec<u32>],
+    init: &State,
+) -> Option<Group> {
+    const MAX_MEMBERS: usize = 4096;
+    let n_atoms = task.atoms.len();
+    let mut member = vec![false; n_atoms];
+    member[seed as usize] = true;
+    let mut members = vec![seed];
+    let mut next = 0;
+    while next < members.len() {
+        let a = members[next];
+        next += 1;
+        // An operator taking the token from `a` must put it on exactly one new atom: its only
+        // add outside the group, when it adds no member yet.
+        for &oi in &deleters[a as usize] {
+            let op = &task.operators[oi as usize];
+            if op.add.iter().any(|&x| member[x as usize]) {
+                continue;
+            }
+            let [only] = op.add.as_slice() else {
+                return None;
+            };
+            if !std::mem::replace(&mut member[*only as usize], true) {
+                members.push(*only);
+            }
+        }
+        // An operator putting the token on `a` must take it from one of its preconditions.
+        for &oi in &adders[a as usize] {
+            let op = &task.operators[oi as usize];
+            if op.del.iter().any(|&x| member[x as usize]) {
+                continue;
+            }
+            let from: Vec<u32> = op
+                .del
+                .iter()
+                .copied()
+                .filter(|d| op.pre_pos.contains(d))
+                .collect();
+            let [only] = from.as_slice() else {
+                return None;
+            };
+            if !std::mem::replace(&mut member[*only as usize], true) {
+                members.push(*only);
+            }
+        }
+        if members.len() > MAX_MEMBERS {
+            return None;
+        }
+    }
+    // Check: every operator touching the group moves the token from a precondition member to
+    // one member; exactly one member holds initially.
+    let mut touching: Vec<u32> = members
+        .iter()
+        .flat_map(|&a| adders[a as usize].iter().chain(&deleters[a as usize]))
+        .copied()
+        .collect();
+    touching.sort_unstable();
+    touching.dedup();
+    for oi in touching {
+        let op = &task.operators[oi as usize];
+        let adds = op.add.iter().filter(|&&a| member[a as usize]).count();
+        let dels: Vec<u32> = op
+            .del
+            .iter()
+            .copied()
+            .filter(|&d| member[d as usize])
+            .collect();
+        if adds > 1 || dels.len() != adds || dels.iter().any(|d| !op.pre_pos.contains(d)) {
+            return None;
+        }
+    }
+    let true_initially = members
+        .iter()
+        .filter(|&&a| (a as usize) < init.len() * 64 && test(init, a))
+        .count();
+    (true_initially == 1).then_some(Group { member })
 }

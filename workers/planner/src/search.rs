@@ -2,7 +2,7 @@
 //! it. Duplicate states are detected by hashing; cheaper paths reopen closed states, so A*
 //! stays optimal with admissible but inconsistent heuristics such as LM-cut.
 use crate::ground::{clear, set, test, GoalSpec, GroundTask, Operator, State};
-use crate::heuristics::relaxed::{Conjunctions, RelaxedTask};
+use crate::heuristics::relaxed::RelaxedTask;
 use crate::heuristics::{Heuristic, HeuristicKind};
 use crate::prune::{relevant_operators, Pruning};
 use std::cmp::Reverse;
@@ -38,9 +38,6 @@ pub struct SearchConfig {
     pub memory_limit: Option<u64>,
     /// Leave out the operators of objects no plan needs ([`crate::prune`]; keeps optimality).
     pub prune_objects: bool,
-    /// Give hmax and LM-cut explicit facts for the agent's location paired with what it
-    /// carries ([`Conjunctions::agent_pairs`]; admissible, better informed, dearer per state).
-    pub conjunctions: bool,
 }
 
 impl Default for SearchConfig {
@@ -53,7 +50,6 @@ impl Default for SearchConfig {
             expansion_limit: None,
             memory_limit: None,
             prune_objects: true,
-            conjunctions: std::env::var_os("FORESIGHT_NO_PAIRS").is_none(),
         }
     }
 }
@@ -134,25 +130,7 @@ pub fn search_with_work_limit(
         Pruning::none(task)
     };
     stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
-    let pairs = config.conjunctions
-        && (matches!(config.heuristic, HeuristicKind::Hmax)
-            || (config.heuristic == HeuristicKind::Lmcut
-                && std::env::var_os("FORESIGHT_PAIRS_HMAX_ONLY").is_none()));
-    let relaxed = if pairs {
-        let mut conjunctions = Conjunctions::agent_pairs(task, &pruning.kept, init);
-        if std::env::var_os("FORESIGHT_PRE_PAIRS").is_some() {
-            conjunctions.add_precondition_pairs(task, &pruning.kept, goal);
-        }
-        if std::env::var_os("FORESIGHT_DEBUG_PAIRS").is_some() {
-            eprintln!("pairs: {}", conjunctions.pairs.len());
-        }
-        RelaxedTask::with_conjunctions(task, goal, &pruning.kept, &conjunctions)
-    } else {
-        RelaxedTask::with_operators(task, goal, &pruning.kept)
-    };
-    if std::env::var_os("FORESIGHT_DEBUG_PAIRS").is_some() {
-        eprintln!("relaxed ops: {} facts: {}", relaxed.ops.len(), relaxed.facts);
-    }
+    let relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
     let mut h: Box<dyn Heuristic> = config.heuristic.build(relaxed);
     let successors = SuccessorGenerator::new(task, &pruning.kept);
     let outcome = run(
@@ -551,7 +529,6 @@ pub fn optimal_portfolio(
         ),
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
-        conjunctions: config.conjunctions,
     };
     let (outcome, mut stats) =
         search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
@@ -571,7 +548,6 @@ pub fn optimal_portfolio(
             .map(|l| l.saturating_sub(stats.expanded)),
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
-        conjunctions: config.conjunctions,
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

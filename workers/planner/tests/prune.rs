@@ -98,7 +98,6 @@ fn verdict(ptext: &str, prune: bool) -> Result<Option<u64>, String> {
         kind: SearchKind::Astar,
         heuristic: HeuristicKind::Lmcut,
         prune_objects: prune,
-        conjunctions: true,
         expansion_limit: Some(200_000),
         ..SearchConfig::default()
     };
@@ -248,7 +247,6 @@ fn pruning_keeps_optimal_costs_on_generated_worlds() {
                         500
                     })),
                     prune_objects: prune,
-                    conjunctions: true,
                     ..SearchConfig::default()
                 };
                 let (full, _) = planner

@@ -15,12 +15,6 @@ pub struct LmCut {
     in_goal_zone: Vec<bool>,
     reached: Vec<bool>,
     producers: Vec<Vec<u32>>,
-    /// The relaxed operators of each grounded operator (several where pair facts gave it
-    /// conditional copies, which share its cost), and the reverse map.
-    copies: Vec<Vec<u32>>,
-    copy_of: Vec<u32>,
-    discounted: Vec<bool>,
-    changed: Vec<usize>,
 }
 
 impl LmCut {
@@ -34,24 +28,6 @@ impl LmCut {
             }
         }
         let n_facts = task.facts;
-        let mut copies: Vec<Vec<u32>> = Vec::new();
-        let mut copy_of = Vec::with_capacity(task.ops.len());
-        let mut slot_by_original = std::collections::HashMap::new();
-        for (i, o) in task.ops.iter().enumerate() {
-            let slot = match o.original {
-                Some(orig) => *slot_by_original.entry(orig).or_insert_with(|| {
-                    copies.push(Vec::new());
-                    copies.len() - 1
-                }),
-                None => {
-                    copies.push(Vec::new());
-                    copies.len() - 1
-                }
-            };
-            copies[slot].push(i as u32);
-            copy_of.push(slot as u32);
-        }
-        let n_slots = copies.len();
         Self {
             task,
             costs: base_costs.clone(),
@@ -61,10 +37,6 @@ impl LmCut {
             in_goal_zone: vec![false; n_facts],
             reached: vec![false; n_facts],
             producers,
-            copies,
-            copy_of,
-            discounted: vec![false; n_slots],
-            changed: Vec::new(),
         }
     }
 }
@@ -153,29 +125,13 @@ impl Heuristic for LmCut {
                 break;
             }
             h += m;
-            // Discount each grounded operator once, with all its copies.
-            self.changed.clear();
             for &o in &cut {
-                let slot = self.copy_of[o] as usize;
-                if std::mem::replace(&mut self.discounted[slot], true) {
-                    continue;
-                }
-                let cost = self.costs[o] - m;
-                for &c in &self.copies[slot] {
-                    let c = c as usize;
-                    self.costs[c] = cost;
-                    if self.exploration.reached(c) {
-                        self.changed.push(c);
-                    }
-                }
-            }
-            for &o in &cut {
-                self.discounted[self.copy_of[o] as usize] = false;
+                self.costs[o] -= m;
             }
             // hmax after the discount, updated from the cut operators only.
             g = self
                 .exploration
-                .decrease_max(&self.task, &self.costs, &self.changed, &mut self.pcf);
+                .decrease_max(&self.task, &self.costs, &cut, &mut self.pcf);
         }
         Evaluation {
             value: Some(h),

@@ -3,16 +3,6 @@
 //! the goal) gets a complement fact, true where the atom is false and achieved by the
 //! operators that delete the atom, so that "not dirty" or "nothing left on the table" inform
 //! the estimate; the reformulation is exact, so hmax and LM-cut stay admissible.
-//!
-//! Optionally, chosen atom pairs get a fact of their own (Haslum's Π^C compilation with
-//! conditional effects): a pair fact is true exactly when both atoms are, operators that need
-//! both need it, and an operator adding one atom of a pair while the other holds and survives
-//! adds it, through a copy of the operator with the other atom as an extra precondition. With
-//! the robot's location paired with what it carries, a relaxed item no longer jumps from where
-//! it was picked to where it is placed: the pair fact follows the robot's moves. Every real
-//! plan still has a relaxed plan of the compiled task (its operators fire the copies whose
-//! conditions hold), so hmax and LM-cut over it stay admissible as long as the copies of one
-//! operator share one cost (LM-cut discounts the operator, not a copy).
 use crate::ground::{GoalSpec, GroundTask, State};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -49,146 +39,9 @@ pub struct RelaxedTask {
     pub true_fact: u32,
     /// The artificial goal fact.
     pub goal_fact: u32,
-    /// (atom, atom, pair fact) for every explicit conjunction.
-    pub pair_facts: Vec<(u32, u32, u32)>,
     /// The propagation's hot loops read operators' preconditions, effects and consumers from
     /// these contiguous copies (`Vec`s of `Vec`s cost a cache miss per operator).
     flat: FlatTask,
-}
-
-/// Atom pairs that get a fact of their own in the relaxation, and the exactly-one groups
-/// that say which pairs can never hold together.
-#[derive(Debug, Clone, Default)]
-pub struct Conjunctions {
-    /// The pairs of literals, each `(x, y)` with `x < y`; a literal is `atom << 1` (true) or
-    /// `atom << 1 | 1` (false).
-    pub pairs: Vec<(u32, u32)>,
-    /// The exactly-one groups each atom is in.
-    groups_of: Vec<Vec<u32>>,
-}
-
-impl Conjunctions {
-    /// The pairs of an agent's location with what it brings there: `(at, q)` for every
-    /// operator needing both the atom `at` of an agent group (an exactly-one group some
-    /// operator changes and nothing else, like the robot's location under `move`) and an atom
-    /// `q` that can be made true somewhere else or holds initially (`holding ?i` needed by
-    /// `place`); `q` rides along with the agent. Mutexes come from all exactly-one groups.
-    pub fn agent_pairs(task: &GroundTask, kept: &[u32], init: &State) -> Self {
-        let groups = crate::invariants::exactly_one_groups(task, init);
-        let n_atoms = task.atoms.len();
-        let mut groups_of: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
-        for (g, members) in groups.iter().enumerate() {
-            for &a in members {
-                groups_of[a as usize].push(g as u32);
-            }
-        }
-        // Agent groups: changed by an operator that changes nothing outside them.
-        let mut agent_group = vec![false; groups.len()];
-        for &i in kept {
-            let op = &task.operators[i as usize];
-            let Some(&first) = op.add.first() else {
-                continue;
-            };
-            for &g in &groups_of[first as usize] {
-                let inside = |a: &u32| groups_of[*a as usize].contains(&g);
-                if op.add.iter().chain(&op.del).all(inside) {
-                    agent_group[g as usize] = true;
-                }
-            }
-        }
-        let agent_of = |a: u32| -> Option<u32> {
-            groups_of[a as usize]
-                .iter()
-                .copied()
-                .find(|&g| agent_group[g as usize])
-        };
-        // Where each atom can be made true: the agent atoms its adders need.
-        let mut made_at: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
-        for &i in kept {
-            let op = &task.operators[i as usize];
-            for &p in op.pre_pos.iter().filter(|&&p| agent_of(p).is_some()) {
-                for &a in &op.add {
-                    if !made_at[a as usize].contains(&p) {
-                        made_at[a as usize].push(p);
-                    }
-                }
-            }
-        }
-        let holds = |a: u32| (a as usize) < init.len() * 64 && crate::ground::test(init, a);
-        // The riders of each agent group, then each rider paired with every location of
-        // its agent: a rider's pair must exist wherever the agent can take it, or the copy
-        // of a move from there would let it jump.
-        let mut riders: Vec<(u32, u32)> = Vec::new();
-        for &i in kept {
-            let op = &task.operators[i as usize];
-            for &p in &op.pre_pos {
-                let Some(g) = agent_of(p) else {
-                    continue;
-                };
-                for &q in &op.pre_pos {
-                    let rides = holds(q) || made_at[q as usize].iter().any(|&m| m != p);
-                    if q != p && !groups_of[q as usize].contains(&g) && rides {
-                        riders.push((g, q));
-                    }
-                }
-            }
-        }
-        riders.sort_unstable();
-        riders.dedup();
-        let mut pairs = Vec::new();
-        for &(g, q) in &riders {
-            for &p in &groups[g as usize] {
-                let (x, y) = (p << 1, q << 1);
-                pairs.push((x.min(y), x.max(y)));
-            }
-        }
-        pairs.sort_unstable();
-        pairs.dedup();
-        Self { pairs, groups_of }
-    }
-
-    /// Adds the pairs of literals that some kept operator's precondition or a goal clause
-    /// needs together (h²'s pairs where they matter), less those never true together.
-    pub fn add_precondition_pairs(&mut self, task: &GroundTask, kept: &[u32], goal: &GoalSpec) {
-        let lits = |pos: &[u32], neg: &[u32]| -> Vec<u32> {
-            pos.iter()
-                .map(|&a| a << 1)
-                .chain(neg.iter().map(|&a| (a << 1) | 1))
-                .collect()
-        };
-        let mut sets: Vec<Vec<u32>> = kept
-            .iter()
-            .map(|&i| &task.operators[i as usize])
-            .map(|o| lits(&o.pre_pos, &o.pre_neg))
-            .collect();
-        sets.extend(goal.clauses.iter().map(|(p, n)| lits(p, n)));
-        for set in sets {
-            for (k, &x) in set.iter().enumerate() {
-                for &y in &set[k + 1..] {
-                    if !self.mutex(x, y) {
-                        self.pairs.push((x.min(y), x.max(y)));
-                    }
-                }
-            }
-        }
-        self.pairs.sort_unstable();
-        self.pairs.dedup();
-    }
-
-    /// Whether literals `x` and `y` (distinct) are never true together.
-    fn mutex(&self, x: u32, y: u32) -> bool {
-        let (a, b) = (x >> 1, y >> 1);
-        match (x & 1, y & 1) {
-            (0, 0) => {
-                a != b
-                    && self.groups_of[a as usize]
-                        .iter()
-                        .any(|g| self.groups_of[b as usize].contains(g))
-            }
-            (0, 1) | (1, 0) => a == b,
-            _ => false,
-        }
-    }
 }
 
 /// Compressed-row copies of the operators' preconditions and adds and the facts' consumers.
@@ -251,17 +104,6 @@ impl RelaxedTask {
     /// The relaxation of `task` restricted to the operators `kept` (indices, e.g. what
     /// [`crate::prune`] leaves), with `goal`.
     pub fn with_operators(task: &GroundTask, goal: &GoalSpec, kept: &[u32]) -> Self {
-        Self::with_conjunctions(task, goal, kept, &Conjunctions::default())
-    }
-
-    /// [`RelaxedTask::with_operators`] with the literal pairs of `conjunctions` as facts of
-    /// their own (see the module comment).
-    pub fn with_conjunctions(
-        task: &GroundTask,
-        goal: &GoalSpec,
-        kept: &[u32],
-        conjunctions: &Conjunctions,
-    ) -> Self {
         let atoms = task.atoms.len();
         let (true_fact, goal_fact) = (atoms as u32, atoms as u32 + 1);
         let mut complement = vec![u32::MAX; atoms];
@@ -269,68 +111,14 @@ impl RelaxedTask {
         let negated = kept
             .iter()
             .flat_map(|&i| task.operators[i as usize].pre_neg.iter())
-            .chain(goal.clauses.iter().flat_map(|(_, n)| n.iter()))
-            .copied()
-            .chain(
-                conjunctions
-                    .pairs
-                    .iter()
-                    .flat_map(|&(x, y)| [x, y])
-                    .filter(|&l| l & 1 == 1)
-                    .map(|l| l >> 1),
-            );
-        for a in negated {
+            .chain(goal.clauses.iter().flat_map(|(_, n)| n.iter()));
+        for &a in negated {
             if complement[a as usize] == u32::MAX {
                 complement[a as usize] = (atoms + 2 + complements.len()) as u32;
                 complements.push((a, complement[a as usize]));
             }
         }
-        let fact_of = |lit: u32| -> u32 {
-            if lit & 1 == 0 {
-                lit >> 1
-            } else {
-                complement[(lit >> 1) as usize]
-            }
-        };
-        // Pair facts after the complements; each fact's partners with their pair fact.
-        let n_base = atoms + 2 + complements.len();
-        let mut partners: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n_base];
-        let mut pair_facts = Vec::new();
-        for &(x, y) in &conjunctions.pairs {
-            let (a, b) = (fact_of(x), fact_of(y));
-            let f = (n_base + pair_facts.len()) as u32;
-            pair_facts.push((a, b, f));
-            partners[a as usize].push((b, f));
-            partners[b as usize].push((a, f));
-        }
-        // Whether two facts are never true together.
-        let mutex = |a: u32, b: u32| -> bool {
-            let lit = |f: u32| -> Option<u32> {
-                if (f as usize) < atoms {
-                    Some(f << 1)
-                } else {
-                    complements
-                        .binary_search_by_key(&f, |&(_, c)| c)
-                        .ok()
-                        .map(|i| (complements[i].0 << 1) | 1)
-                }
-            };
-            match (lit(a), lit(b)) {
-                (Some(x), Some(y)) => conjunctions.mutex(x, y),
-                _ => false,
-            }
-        };
-        // The pair facts of the pairs inside a set of facts.
-        let pairs_within = |set: &[u32], out: &mut Vec<u32>| {
-            for &a in set {
-                for &(b, f) in partners.get(a as usize).map_or(&[][..], |p| &p[..]) {
-                    if a < b && set.contains(&b) {
-                        out.push(f);
-                    }
-                }
-            }
-        };
-        let base_pre = |pos: &[u32], neg: &[u32]| -> Vec<u32> {
+        let with_complements = |pos: &[u32], neg: &[u32]| -> Vec<u32> {
             let mut pre: Vec<u32> = pos
                 .iter()
                 .copied()
@@ -341,90 +129,26 @@ impl RelaxedTask {
             }
             pre
         };
-        let with_complements = |pos: &[u32], neg: &[u32]| -> Vec<u32> {
-            let mut pre = base_pre(pos, neg);
-            let plain = pre.clone();
-            pairs_within(&plain, &mut pre);
-            pre
-        };
-        let mut ops: Vec<RelaxedOp> = Vec::with_capacity(kept.len());
-        for &i in kept {
-            let o = &task.operators[i as usize];
-            let pre_f = base_pre(&o.pre_pos, &o.pre_neg);
-            // Facts made true and false, exactly (an atom both added and deleted ends true).
-            let mut add_f: Vec<u32> = o.add.clone();
-            let mut del_f: Vec<u32> = Vec::new();
-            for &d in &o.del {
-                if !o.add.contains(&d) {
-                    del_f.push(d);
-                    if complement[d as usize] != u32::MAX {
-                        add_f.push(complement[d as usize]);
-                    }
-                }
-            }
-            for &a in &o.add {
-                if complement[a as usize] != u32::MAX {
-                    del_f.push(complement[a as usize]);
-                }
-            }
-            let mut add: Vec<u32> = o
-                .add
-                .iter()
-                .copied()
-                .chain(
-                    o.del
-                        .iter()
-                        .filter(|&&d| complement[d as usize] != u32::MAX)
-                        .map(|&d| complement[d as usize]),
-                )
-                .collect();
-            // Pairs made true outright: one fact added, the other added or kept from the
-            // preconditions. Pairs made true when an extra fact holds: conditional copies.
-            let mut conditional: Vec<(u32, u32)> = Vec::new();
-            for &a in &add_f {
-                for &(b, f) in &partners[a as usize] {
-                    if del_f.contains(&b) {
-                        continue;
-                    }
-                    if add_f.contains(&b) || pre_f.contains(&b) {
-                        add.push(f);
-                    } else if !pre_f.iter().chain(&add_f).any(|&x| mutex(x, b)) {
-                        conditional.push((b, f));
-                    }
-                }
-            }
-            add.sort_unstable();
-            add.dedup();
-            let mut pre = pre_f.clone();
-            pairs_within(&pre_f, &mut pre);
-            ops.push(RelaxedOp {
-                pre: pre.clone(),
-                add,
+        let mut ops: Vec<RelaxedOp> = kept
+            .iter()
+            .map(|&i| (i, &task.operators[i as usize]))
+            .map(|(i, o)| RelaxedOp {
+                pre: with_complements(&o.pre_pos, &o.pre_neg),
+                add: o
+                    .add
+                    .iter()
+                    .copied()
+                    .chain(
+                        o.del
+                            .iter()
+                            .filter(|&&d| complement[d as usize] != u32::MAX)
+                            .map(|&d| complement[d as usize]),
+                    )
+                    .collect(),
                 cost: o.cost,
                 original: Some(i),
-            });
-            conditional.sort_unstable();
-            for run in conditional.chunk_by(|x, y| x.0 == y.0) {
-                let b = run[0].0;
-                let mut pre = pre.clone();
-                pre.push(b);
-                for &(c, f) in &partners[b as usize] {
-                    if pre_f.contains(&c) {
-                        pre.push(f);
-                    }
-                }
-                pre.sort_unstable();
-                pre.dedup();
-                let mut add: Vec<u32> = run.iter().map(|&(_, f)| f).collect();
-                add.dedup();
-                ops.push(RelaxedOp {
-                    pre,
-                    add,
-                    cost: o.cost,
-                    original: Some(i),
-                });
-            }
-        }
+            })
+            .collect();
         for (pos, neg) in &goal.clauses {
             ops.push(RelaxedOp {
                 pre: with_complements(pos, neg),
@@ -433,7 +157,7 @@ impl RelaxedTask {
                 original: None,
             });
         }
-        let facts = n_base + pair_facts.len();
+        let facts = atoms + 2 + complements.len();
         // Only operators that can contribute to the goal matter to any relaxed estimate:
         // keep those adding a fact the goal needs, transitively through preconditions.
         let ops = keep_relevant(ops, facts, goal_fact);
@@ -451,7 +175,6 @@ impl RelaxedTask {
             complements,
             true_fact,
             goal_fact,
-            pair_facts,
             flat,
         }
     }
@@ -481,24 +204,6 @@ impl RelaxedTask {
                     out.push(a);
                 }
                 bits &= bits - 1;
-            }
-        }
-        if !self.pair_facts.is_empty() {
-            let holds = |f: u32| -> bool {
-                if (f as usize) < self.atoms {
-                    crate::ground::test(state, f)
-                } else {
-                    let i = self
-                        .complements
-                        .binary_search_by_key(&f, |&(_, c)| c)
-                        .expect("a pair's fact is an atom or a complement");
-                    !crate::ground::test(state, self.complements[i].0)
-                }
-            };
-            for &(a, b, f) in &self.pair_facts {
-                if holds(a) && holds(b) {
-                    out.push(f);
-                }
             }
         }
     }
