@@ -158,6 +158,11 @@ pub struct EvalArgs {
     /// Planner time limit per plan, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub timeout: f64,
+    /// Plan with lazy evaluation (weighted A* + FF evaluating each state when taken from the
+    /// queue): about 2× faster in homes, where a state's estimate is dear; in restaurants its
+    /// plans cost ~7% more (docs/BENCHMARKS.md).
+    #[arg(long)]
+    pub lazy: bool,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
@@ -325,4 +330,8 @@ pub struct PlanArgs {
     /// optimality either way).
     #[arg(long)]
     pub no_pruning: bool,
+    /// Lazy evaluation for `--search wastar|gbfs`: successors are evaluated when taken from
+    /// the queue, not when generated (ignored by A*).
+    #[arg(long)]
+    pub lazy: bool,
 }

@@ -69,6 +69,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
             },
         },
         timeout_s: a.timeout,
+        lazy: a.lazy,
         progress: std::io::stderr().is_terminal(),
     };
     let summary = run(&options).map_err(|e| match e {

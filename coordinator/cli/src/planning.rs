@@ -72,6 +72,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         expansion_limit: a.max_expansions,
         memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),
         prune_objects: !a.no_pruning,
+        lazy: a.lazy,
     };
     let portfolio = a.heuristic == HeuristicArg::Auto && a.search == SearchArg::Astar;
     let (outcome, stats) = if portfolio {

@@ -81,6 +81,8 @@ pub struct EvalOptions {
     pub sequence: SequenceSettings,
     /// Planner time limit per task, seconds.
     pub timeout_s: f64,
+    /// Lazy evaluation in every plan ([`foresight_anticipate::evaluate::evaluation_search`]).
+    pub lazy: bool,
     /// Draw a progress bar.
     pub progress: bool,
 }
@@ -220,6 +222,7 @@ pub fn run(o: &EvalOptions) -> Result<summary::Summary, EvalError> {
                     approaches: o.approaches.clone(),
                     settings,
                     timeout_s: o.timeout_s,
+                    lazy: o.lazy,
                     // Absolute: worker processes need not share this one's directory.
                     model: o
                         .model

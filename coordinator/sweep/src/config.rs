@@ -520,6 +520,17 @@ mod tests {
     }
 
     #[test]
+    fn lazy_search_is_off_by_default_and_written_only_when_on() {
+        let off = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\n").unwrap();
+        assert!(!off.jobs()[0].planner.lazy);
+        assert!(!off.dataset_json().to_string().contains("lazy"));
+        let on = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\n[planner]\nlazy = true\n")
+            .unwrap();
+        assert!(on.jobs()[0].planner.lazy);
+        assert!(on.dataset_json().to_string().contains("\"lazy\":true"));
+    }
+
+    #[test]
     fn the_worker_count_is_not_part_of_the_dataset() {
         let a = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\nworkers = 1\n").unwrap();
         let b = parse("domain = \"home\"\nenvs = 1\nstates_per_env = 1\nworkers = 2\n").unwrap();

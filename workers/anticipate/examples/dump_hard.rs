@@ -11,7 +11,7 @@ fn main() {
     let model = foresight_gnn::Estimator::load(std::path::Path::new(&a[1])).unwrap();
     let layouts = restaurant::load_layouts(std::path::Path::new(&a[2])).unwrap();
     let seed: u64 = a[3].parse().unwrap();
-    let config = foresight_anticipate::evaluate::evaluation_search(10.0);
+    let config = foresight_anticipate::evaluate::evaluation_search(10.0, false);
     let (mut p, state) = common::sequence_state(&a[2], &layouts, seed, 20, config);
     let env = p.env.clone();
     let mut est = Learned::new(model);

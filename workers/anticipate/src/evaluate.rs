@@ -141,19 +141,24 @@ pub struct EnvironmentJob {
     pub settings: SequenceSettings,
     /// Planner time limit per task, seconds.
     pub timeout_s: f64,
+    /// Lazy evaluation in every plan (see [`evaluation_search`]).
+    #[serde(default)]
+    pub lazy: bool,
     /// The trained model's directory (the learned approaches need it).
     pub model: Option<std::path::PathBuf>,
 }
 
 /// The planner every approach uses: weighted A* (w = 2) + FF with preferred operators, the
-/// labels' configuration, with a time limit per task and a 2 GiB state-memory cap.
-pub fn evaluation_search(timeout_s: f64) -> SearchConfig {
+/// labels' configuration, with a time limit per task and a 2 GiB state-memory cap; `lazy`
+/// evaluates each state when it is taken from the queue instead of when it is generated.
+pub fn evaluation_search(timeout_s: f64, lazy: bool) -> SearchConfig {
     SearchConfig {
         kind: SearchKind::WeightedAstar(2.0),
         heuristic: HeuristicKind::Ff,
         preferred_operators: true,
         time_limit: Some(std::time::Duration::from_secs_f64(timeout_s)),
         memory_limit: Some(2 << 30),
+        lazy,
         ..Default::default()
     }
 }
@@ -168,8 +173,12 @@ pub fn run_environment(
 ) -> Result<Vec<Execution>, String> {
     let initial = foresight_world::states::random_state(&job.env, job.state_seed)
         .map_err(|e| e.to_string())?;
-    let mut planning = Planning::new(job.env.clone(), evaluation_search(job.timeout_s), false)
-        .map_err(|e| e.to_string())?;
+    let mut planning = Planning::new(
+        job.env.clone(),
+        evaluation_search(job.timeout_s, job.lazy),
+        false,
+    )
+    .map_err(|e| e.to_string())?;
     let tasks = task_sequence(&planning, job.seq_len, job.tasks_seed);
     let mut learned = model.cloned().map(crate::Learned::new);
     let mut all = Vec::new();

@@ -95,6 +95,15 @@ pub struct PlannerSettings {
     /// their hash.
     #[serde(default = "default_prune", skip_serializing_if = "is_default_prune")]
     pub prune_objects: bool,
+    /// Lazy evaluation for `wastar` and `gbfs` (each state evaluated when taken from the
+    /// queue, not when generated; docs/BENCHMARKS.md). Default off; written only when on, so
+    /// older configurations keep their hash.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub lazy: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 fn default_prune() -> bool {
@@ -126,6 +135,7 @@ impl Default for PlannerSettings {
             timeout_s: default_timeout(),
             max_expansions: None,
             prune_objects: default_prune(),
+            lazy: false,
         }
     }
 }

@@ -36,6 +36,7 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         expansion_limit: p.max_expansions,
         memory_limit: None,
         prune_objects: p.prune_objects,
+        lazy: p.lazy,
     };
     (config, p.heuristic == "auto" && kind == SearchKind::Astar)
 }

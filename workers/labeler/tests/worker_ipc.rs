@@ -84,6 +84,7 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
         approaches: vec![foresight_anticipate::evaluate::Approach::Myopic],
         settings: Default::default(),
         timeout_s: 10.0,
+        lazy: false,
         model: None,
     };
     let pending =

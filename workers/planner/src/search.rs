@@ -38,6 +38,11 @@ pub struct SearchConfig {
     pub memory_limit: Option<u64>,
     /// Leave out the operators of objects no plan needs ([`crate::prune`]; keeps optimality).
     pub prune_objects: bool,
+    /// Lazy (deferred) evaluation for weighted A* and greedy search: successors are queued
+    /// with their parent's estimate and evaluated only when taken from the queue, so a state
+    /// costs one evaluation instead of one per sibling. Ignored by A*, whose optimality needs
+    /// each state's own estimate.
+    pub lazy: bool,
 }
 
 impl Default for SearchConfig {
@@ -50,6 +55,7 @@ impl Default for SearchConfig {
             expansion_limit: None,
             memory_limit: None,
             prune_objects: true,
+            lazy: false,
         }
     }
 }
@@ -133,7 +139,8 @@ pub fn search_with_work_limit(
     let relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
     let mut h: Box<dyn Heuristic> = config.heuristic.build(relaxed);
     let successors = SuccessorGenerator::new(task, &pruning.kept);
-    let outcome = run(
+    let lazy = config.lazy && config.kind != SearchKind::Astar;
+    let outcome = if lazy { run_lazy } else { run }(
         task,
         &successors,
         init,
@@ -330,19 +337,7 @@ fn run(
         }
         let state = states[nodes[id].state as usize].clone();
         if is_goal(goal, &state) {
-            let mut plan = Vec::new();
-            let mut cur = id;
-            while nodes[cur].parent != u32::MAX {
-                plan.push(nodes[cur].op);
-                cur = nodes[cur].parent as usize;
-            }
-            plan.reverse();
-            // The plan's own cost, not the node's g: with reopening, a node's g can be stale
-            // (its parent was later reached more cheaply and the node not re-expanded), so the
-            // parent chain may be cheaper than g. Under A* they agree; under weighted A* they
-            // need not (found by `foresight replay --validate` on a 10,000-state sweep).
-            let cost = plan.iter().map(|&o| task.operators[o as usize].cost).sum();
-            return Outcome::Solved { plan, cost };
+            return plan_to(task, &nodes, id);
         }
         if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
             return Outcome::Timeout;
@@ -440,6 +435,203 @@ fn run(
     }
 }
 
+/// The plan that reaches node `id`: operator indices from the root, and their cost.
+fn plan_to(task: &GroundTask, nodes: &[Node], id: usize) -> Outcome {
+    let mut plan = Vec::new();
+    let mut cur = id;
+    while nodes[cur].parent != u32::MAX {
+        plan.push(nodes[cur].op);
+        cur = nodes[cur].parent as usize;
+    }
+    plan.reverse();
+    // The plan's own cost, not the node's g: with reopening, a node's g can be stale (its
+    // parent was later reached more cheaply and the node not re-expanded), so the parent chain
+    // may be cheaper than g. Under A* they agree; under weighted A* they need not (found by
+    // `foresight replay --validate` on a 10,000-state sweep).
+    let cost = plan.iter().map(|&o| task.operators[o as usize].cost).sum();
+    Outcome::Solved { plan, cost }
+}
+
+/// Best-first search with deferred evaluation (Fast Downward's lazy search): the queues hold
+/// (parent, operator) pairs keyed by the child's g and the *parent's* h; a pair taken from
+/// the queue is applied, its state evaluated once, and, unless it was reached before at no
+/// higher cost, expanded. Preferred operators of the evaluated state feed the second queue,
+/// taken from on alternate turns as in [`run`].
+#[allow(clippy::too_many_arguments)]
+fn run_lazy(
+    task: &GroundTask,
+    successors: &SuccessorGenerator,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+    h: &mut dyn Heuristic,
+    stats: &mut SearchStats,
+    limits: Limits,
+) -> Outcome {
+    let start = limits.start;
+    if goal.clauses.is_empty() {
+        return Outcome::Unsolvable;
+    }
+    let words = task.state_words();
+    let mut root = init.clone();
+    root.resize(words, 0);
+    let (wg, wh): (u64, u64) = match config.kind {
+        SearchKind::Astar => (1000, 1000),
+        SearchKind::WeightedAstar(w) => (1000, (w.max(1.0) * 1000.0).round() as u64),
+        SearchKind::Greedy => (0, 1000),
+    };
+    let key = |g: u64, h: u64| g.saturating_mul(wg).saturating_add(h.saturating_mul(wh));
+    // Queue entries: (key, parent's h, insertion counter, parent node, operator).
+    type Entry = Reverse<(u64, u64, u64, u32, u32)>;
+    let mut open: BinaryHeap<Entry> = BinaryHeap::new();
+    let mut preferred_open: BinaryHeap<Entry> = BinaryHeap::new();
+    let mut states: Vec<State> = Vec::new();
+    let mut index: StateMap = StateMap::default();
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut counter = 0u64;
+    let use_preferred = config.preferred_operators;
+    let bytes_per_state = (words * 8 + 64) as u64;
+    let mut applicable_now: Vec<u32> = Vec::new();
+    let mut next: State = Vec::with_capacity(words);
+    // The node to expand next: the root first, then whatever the queues give.
+    let mut pending: Option<(usize, Vec<u32>)> = {
+        let e = h.evaluate(&root);
+        stats.evaluated += 1;
+        stats.initial_h = e.value;
+        let Some(h0) = e.value else {
+            return Outcome::Unsolvable;
+        };
+        states.push(root.clone());
+        index.insert(root, 0);
+        nodes.push(Node {
+            state: 0,
+            g: 0,
+            parent: u32::MAX,
+            op: u32::MAX,
+            h: h0,
+            closed: false,
+        });
+        Some((0, e.preferred))
+    };
+    let mut turn = 0u64;
+    loop {
+        if let Some((id, mut preferred_now)) = pending.take() {
+            let state = states[nodes[id].state as usize].clone();
+            if is_goal(goal, &state) {
+                return plan_to(task, &nodes, id);
+            }
+            if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
+                return Outcome::LimitReached(format!(
+                    "expansion limit of {} reached",
+                    stats.expanded
+                ));
+            }
+            let memory_check = stats.expanded.is_multiple_of(256);
+            if memory_check
+                && config
+                    .memory_limit
+                    .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
+            {
+                return Outcome::LimitReached(format!(
+                    "memory limit after {} states",
+                    states.len()
+                ));
+            }
+            nodes[id].closed = true;
+            stats.expanded += 1;
+            preferred_now.sort_unstable();
+            let (g, hv) = (nodes[id].g, nodes[id].h);
+            successors.applicable(task, &state, &mut applicable_now);
+            for &oi in &applicable_now {
+                let cost = task.operators[oi as usize].cost;
+                let ng = g + cost;
+                // A preferred operator is a step of the relaxed plan: assume it brings the
+                // progress its cost buys. Keyed with the parent's estimate unchanged, a
+                // costly step (filling a jar, 1,000) would wait behind every cheap detour
+                // whose key it exceeds, and weighted A* would explode on them.
+                let preferred = use_preferred && preferred_now.binary_search(&oi).is_ok();
+                let hc = if preferred {
+                    hv.saturating_sub(cost)
+                } else {
+                    hv
+                };
+                counter += 1;
+                let entry = Reverse((key(ng, hc), hc, counter, id as u32, oi));
+                if preferred {
+                    preferred_open.push(entry);
+                }
+                open.push(entry);
+                stats.generated += 1;
+            }
+        }
+        turn += 1;
+        let from_preferred = use_preferred && turn.is_multiple_of(2) && !preferred_open.is_empty();
+        let popped = if from_preferred {
+            preferred_open.pop()
+        } else {
+            open.pop().or_else(|| preferred_open.pop())
+        };
+        let Some(Reverse((_, _, _, parent, oi))) = popped else {
+            return Outcome::Unsolvable;
+        };
+        let parent = parent as usize;
+        let op = &task.operators[oi as usize];
+        let ng = nodes[parent].g + op.cost;
+        next.clear();
+        next.extend_from_slice(&states[nodes[parent].state as usize]);
+        for &d in &op.del {
+            clear(&mut next, d);
+        }
+        for &a in &op.add {
+            set(&mut next, a);
+        }
+        if let Some(&sid) = index.get(next.as_slice()) {
+            let nid = sid as usize;
+            // Reached before at no higher cost (or a dead end): nothing new.
+            if ng >= nodes[nid].g || nodes[nid].h == u64::MAX {
+                continue;
+            }
+            if nodes[nid].closed {
+                stats.reopened += 1;
+            }
+            nodes[nid].g = ng;
+            nodes[nid].parent = parent as u32;
+            nodes[nid].op = oi;
+            // Its estimate is known; its helpful actions are recomputed only if wanted.
+            let preferred = if use_preferred {
+                stats.evaluated += 1;
+                h.evaluate(&next).preferred
+            } else {
+                Vec::new()
+            };
+            pending = Some((nid, preferred));
+            continue;
+        }
+        if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+            return Outcome::Timeout;
+        }
+        if limits.work.is_some_and(|w| h.work() >= w) {
+            return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
+        }
+        let e = h.evaluate(&next);
+        stats.evaluated += 1;
+        let nid = states.len();
+        states.push(next.clone());
+        index.insert(next.clone(), nid as u32);
+        nodes.push(Node {
+            state: nid as u32,
+            g: ng,
+            parent: parent as u32,
+            op: oi,
+            h: e.value.unwrap_or(u64::MAX),
+            closed: e.value.is_none(),
+        });
+        if e.value.is_some() {
+            pending = Some((nid, e.preferred));
+        }
+    }
+}
+
 /// Expansions a weighted A* or greedy search with FF gets in [`satisficing`] before it starts
 /// over with the additive heuristic (about a second of search on a 31-location restaurant).
 pub const FF_FALLBACK_EXPANSIONS: u64 = 10_000;
@@ -529,6 +721,7 @@ pub fn optimal_portfolio(
         ),
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
+        lazy: false,
     };
     let (outcome, mut stats) =
         search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
@@ -548,6 +741,7 @@ pub fn optimal_portfolio(
             .map(|l| l.saturating_sub(stats.expanded)),
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
+        lazy: false,
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

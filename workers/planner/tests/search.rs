@@ -200,6 +200,44 @@ proptest! {
         prop_assert!(h_max.unwrap() <= h_lm.unwrap());
         prop_assert!(h_lm.unwrap() <= c, "lmcut {} > optimum {}", h_lm.unwrap(), c);
     }
+
+    /// Lazy weighted A* and lazy greedy search (FF with preferred operators, and h_add without)
+    /// solve what the eager searches solve, with plans that validate (checked in `solve`) and
+    /// cost no less than the optimum; lazy A* is plain A*.
+    #[test]
+    fn lazy_search_solves_what_eager_search_solves(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>(), unreachable in any::<bool>()) {
+        let balls: Vec<usize> = balls.into_iter().map(|b| b % n).collect();
+        let mut goal = String::from("(and (free)");
+        for (k, t) in targets.iter().enumerate().take(balls.len()) {
+            goal.push_str(&format!(" (at b{k} p{})", t % n));
+        }
+        if paint {
+            goal.push_str(" (painted b0)");
+        }
+        if unreachable {
+            // A ball in two places: unsolvable, and a dead end for every heuristic.
+            goal.push_str(&format!(" (at b0 p{}) (at b0 p{})", 0, n - 1));
+        }
+        goal.push(')');
+        let p = problem(n, &balls, &goal);
+        let (optimal, _) = solve(&p, &astar(HeuristicKind::Lmcut));
+        for kind in [SearchKind::WeightedAstar(2.0), SearchKind::Greedy] {
+            for (h, preferred) in [(HeuristicKind::Ff, true), (HeuristicKind::Hadd, false)] {
+                let eager = SearchConfig { kind, heuristic: h, preferred_operators: preferred, ..Default::default() };
+                let lazy = SearchConfig { lazy: true, ..eager.clone() };
+                let (e, _) = solve(&p, &eager);
+                let (l, _) = solve(&p, &lazy);
+                match (&optimal, &l) {
+                    (Outcome::Solved { cost: c, .. }, Outcome::Solved { cost: lc, .. }) => prop_assert!(lc >= c),
+                    (Outcome::Unsolvable, Outcome::Unsolvable) => {}
+                    other => prop_assert!(false, "{:?} {:?}: {:?}", kind, h, other),
+                }
+                prop_assert_eq!(matches!(e, Outcome::Solved { .. }), matches!(l, Outcome::Solved { .. }));
+            }
+        }
+        let lazy_astar = SearchConfig { lazy: true, ..astar(HeuristicKind::Lmcut) };
+        prop_assert_eq!(solve(&p, &lazy_astar).0, optimal);
+    }
 }
 
 #[test]

@@ -25,12 +25,21 @@ fn greedy() -> SearchConfig {
 }
 
 fn solve_all(env: &foresight_schema::Environment, state_seed: u64) -> usize {
+    solve_all_with(env, state_seed, &greedy())
+}
+
+/// Solves every task of `env` from a random state with `config`, validating each plan.
+fn solve_all_with(
+    env: &foresight_schema::Environment,
+    state_seed: u64,
+    config: &SearchConfig,
+) -> usize {
     let domain = parse_domain("domain.pddl", domain_text(env.domain)).unwrap();
     let state = states::random_state(env, state_seed).unwrap();
     let mut planner = EnvPlanner::new(env).unwrap();
     let mut solved = 0;
     for (k, t) in env.tasks.tasks.iter().enumerate() {
-        let (outcome, stats) = planner.solve(env, &state, &t.task.goal, &greedy()).unwrap();
+        let (outcome, stats) = planner.solve(env, &state, &t.task.goal, config).unwrap();
         let Outcome::Solved { plan, cost } = outcome else {
             panic!("{}: {outcome:?} ({stats:?})", t.task.id)
         };
@@ -46,7 +55,7 @@ fn solve_all(env: &foresight_schema::Environment, state_seed: u64) -> usize {
             let mut task = GroundTask::new(&domain, &problem).unwrap();
             let init = task.initial_state(&problem).unwrap();
             let goal = task.goal(&problem.goal).unwrap();
-            let (o, _) = search(&task, &init, &goal, &greedy());
+            let (o, _) = search(&task, &init, &goal, config);
             assert_eq!(
                 o,
                 Outcome::Solved {
@@ -87,6 +96,24 @@ fn large_restaurant_tasks_are_solvable() {
 fn home_tasks_are_solvable() {
     let env = home::generate(3, HomeSettings { rooms: Some(4) }).unwrap();
     assert_eq!(solve_all(&env, 1), env.tasks.tasks.len());
+}
+
+#[test]
+fn every_task_is_solvable_with_lazy_weighted_astar() {
+    // The labels' search (weighted A* + FF, preferred operators) with lazy evaluation.
+    let lazy = SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        lazy: true,
+        ..greedy()
+    };
+    let home = home::generate(3, HomeSettings { rooms: Some(4) }).unwrap();
+    assert_eq!(solve_all_with(&home, 1, &lazy), home.tasks.tasks.len());
+    let restaurant =
+        restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural).unwrap();
+    assert_eq!(
+        solve_all_with(&restaurant, 1, &lazy),
+        restaurant.tasks.tasks.len()
+    );
 }
 
 #[test]
