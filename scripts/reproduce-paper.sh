@@ -52,12 +52,16 @@ houses=../shared/data/procthor/houses
 train_files=$(for i in 0 1 2 3 4 5 6 7 8 9; do printf '"%s",' "$PWD/$houses/house_$i.json"; done)
 per_house=$(( half >= 250 ? 25 : (half + 9) / 10 ))    # states per (house, task seed)
 task_seeds=$(( (half + 10 * per_house - 1) / (10 * per_house) ))
+# Home labels plan lazily: half the labelling time at a 0.5% higher mean label. The
+# evaluations plan eagerly (lazy plans cost 1.4% more there; docs/BENCHMARKS.md).
 for kind in home home-seq; do
   extra=(); [ $kind = home-seq ] && extra=('[states]' 'sequence_tasks = 40')
   sweep $kind "sweep_id = \"paper-$kind\"" 'domain = "home"' 'seed = 2024' \
     "states_per_env = $per_house" "states_per_job = $per_house" 'shard_records = 500' \
     '[procthor]' "files = [${train_files%,}]" "task_seeds = $task_seeds" \
-    "task_seed = $([ $kind = home ] && echo 0 || echo 1000)" "${planner[@]}" "${extra[@]}"
+    "task_seed = $([ $kind = home ] && echo 0 || echo 1000)" "${planner[@]}" \
+    'lazy = true' \
+    "${extra[@]}"
 done
 mkdir -p "$out/procthor-test"
 for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-test/"; done

@@ -121,6 +121,8 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
         summary["approaches"]["myopic"]["reduction_vs_myopic_pct"],
         0.0
     );
+    assert_eq!(summary["planner"]["lazy"], false);
+    assert_eq!(summary["planner"]["timeout_s"], 10.0);
     // The paired interval (2 environments: Student's t with 1 degree of freedom) holds the
     // reduction it is about.
     let o = &summary["approaches"]["oracle-anticipatory"];
@@ -142,6 +144,35 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
     assert!(md.contains("| myopic |") && md.contains("| oracle-anticipatory |"));
     let png = std::fs::read(a.join("cost_by_index.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn lazy_evaluation_is_passed_to_the_workers_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, lazy: bool| {
+        let out = dir.path().join(name);
+        let mut args = eval_args(&out, "1");
+        // Myopic only, on a home: the domain lazy search is meant for.
+        args[2] = "home".into();
+        args[8] = "myopic".into();
+        if lazy {
+            args.push("--lazy".into());
+        }
+        let r = foresight(args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["planner"]["lazy"], lazy);
+        rows(&out.join("executions.parquet"))
+    };
+    let (eager, lazy) = (run("eager", false), run("lazy", true));
+    assert_eq!(eager.len(), 4);
+    assert_eq!(lazy.len(), 4);
+    // The same environments and tasks, planned each way.
+    let tasks = |x: &[serde_json::Value]| x.iter().map(|r| r[3].clone()).collect::<Vec<_>>();
+    assert_eq!(tasks(&eager), tasks(&lazy));
+    assert!(lazy.iter().all(|r| r[4].as_f64().unwrap() >= 0.0));
 }
 
 #[test]

@@ -31,6 +31,19 @@ pub struct ApproachSummary {
     pub avg_candidates: f64,
 }
 
+/// The planner configuration of an evaluation ([`foresight_anticipate::evaluate::evaluation_search`]).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PlannerSummary {
+    /// The search, e.g. `WeightedAstar(2.0)`.
+    pub search: String,
+    /// The heuristic, e.g. `Ff` (with preferred operators).
+    pub heuristic: String,
+    /// Time limit per plan, seconds.
+    pub timeout_s: f64,
+    /// Lazy evaluation.
+    pub lazy: bool,
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Summary {
@@ -50,6 +63,8 @@ pub struct Summary {
     pub seq_len: usize,
     /// Seed.
     pub seed: u64,
+    /// How every plan was searched.
+    pub planner: PlannerSummary,
     /// The learned anticipatory planner's reduction as a percentage of the oracle's.
     pub learned_share_of_oracle_reduction_pct: Option<f64>,
     /// Mean cost per task index, per approach (the figure's data).
@@ -191,6 +206,15 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
         failures,
         seq_len: o.seq_len,
         seed: o.seed,
+        planner: {
+            let c = foresight_anticipate::evaluate::evaluation_search(o.timeout_s, o.lazy);
+            PlannerSummary {
+                search: format!("{:?}", c.kind),
+                heuristic: format!("{:?}", c.heuristic),
+                timeout_s: o.timeout_s,
+                lazy: c.lazy,
+            }
+        },
         learned_share_of_oracle_reduction_pct: share,
         cost_by_index,
     }

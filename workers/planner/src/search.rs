@@ -526,6 +526,10 @@ fn run_lazy(
                     stats.expanded
                 ));
             }
+            // (Reopened states are expanded without an evaluation: check the clock here too.)
+            if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+                return Outcome::Timeout;
+            }
             let memory_check = stats.expanded.is_multiple_of(256);
             if memory_check
                 && config
