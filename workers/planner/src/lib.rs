@@ -15,6 +15,7 @@ pub mod pddl;
 pub mod plan;
 pub mod problem;
 pub mod prune;
+mod rows;
 pub mod search;
 pub mod validate;
 pub mod world;

@@ -25,6 +25,7 @@
 //! stays applicable and the goal still holds. X starts as every object and loses the
 //! objects of each violation until none is left (a fixpoint, so the result is deterministic).
 use crate::ground::{test, GoalSpec, GroundTask, State};
+use crate::rows::Rows;
 use std::collections::HashMap;
 
 /// Which operators a search needs for one initial state and goal.
@@ -84,28 +85,19 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             }
         }
     }
-    let mut adders: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
-    let mut deleters: Vec<Vec<u32>> = vec![Vec::new(); n_atoms];
-    for (i, o) in task.operators.iter().enumerate() {
-        for &a in &o.add {
-            adders[a as usize].push(i as u32);
-        }
-        for &d in &o.del {
-            deleters[d as usize].push(i as u32);
-        }
-    }
-    let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
-    let mut in_x = vec![true; n_objects];
-    let mentions_x = |in_x: &[bool], a: u32| mentions(task, in_x, a);
-    let has_x_arg =
-        |in_x: &[bool], op: usize| task.operators[op].args.iter().any(|&o| in_x[o as usize]);
-    let remove_atom_objects = |in_x: &mut [bool], a: u32, changed: &mut bool| {
-        for &o in &task.atoms[a as usize].1 {
-            if std::mem::replace(&mut in_x[o as usize], false) {
-                *changed = true;
-            }
-        }
+    let ops_with = |atoms: fn(&crate::ground::Operator) -> &[u32]| {
+        Rows::from_pairs(
+            n_atoms,
+            task.operators
+                .iter()
+                .enumerate()
+                .flat_map(move |(i, o)| atoms(o).iter().map(move |&a| (a, i as u32))),
+        )
     };
+    let adders = ops_with(|o| &o.add);
+    let deleters = ops_with(|o| &o.del);
+    let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
+    let mut x = XSet::all(task);
     // Whether the token of the group through an atom returns to it (per fixpoint round: it
     // depends on X).
     let mut returns: HashMap<u32, bool> = HashMap::new();
@@ -115,51 +107,45 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
         // 1. Goal literals on X atoms must hold initially.
         for (pos, neg) in &goal.clauses {
             for &a in pos {
-                if mentions_x(&in_x, a) && !holds(a) {
-                    remove_atom_objects(&mut in_x, a, &mut changed);
+                if x.mentions(a) && !holds(a) {
+                    x.remove_atom_objects(a, &mut changed);
                 }
             }
             for &a in neg {
-                if mentions_x(&in_x, a) && holds(a) {
-                    remove_atom_objects(&mut in_x, a, &mut changed);
+                if x.mentions(a) && holds(a) {
+                    x.remove_atom_objects(a, &mut changed);
                 }
             }
         }
         for (i, op) in task.operators.iter().enumerate() {
-            if !has_x_arg(&in_x, i) {
+            if !x.has_x_arg(i) {
                 // 1 and 2: operators that stay read X atoms only as they are initially and
                 // write none.
                 for &a in &op.pre_pos {
-                    if mentions_x(&in_x, a) && !holds(a) {
-                        remove_atom_objects(&mut in_x, a, &mut changed);
+                    if x.mentions(a) && !holds(a) {
+                        x.remove_atom_objects(a, &mut changed);
                     }
                 }
                 for &a in &op.pre_neg {
-                    if mentions_x(&in_x, a) && holds(a) {
-                        remove_atom_objects(&mut in_x, a, &mut changed);
+                    if x.mentions(a) && holds(a) {
+                        x.remove_atom_objects(a, &mut changed);
                     }
                 }
                 for &a in op.add.iter().chain(&op.del) {
-                    if mentions_x(&in_x, a) {
-                        remove_atom_objects(&mut in_x, a, &mut changed);
+                    if x.mentions(a) {
+                        x.remove_atom_objects(a, &mut changed);
                     }
                 }
                 continue;
             }
             // 3. Operators that go: effects outside X only as harmless deletes or token moves.
-            let outside = |atoms: &[u32]| -> Vec<u32> {
-                atoms
-                    .iter()
-                    .copied()
-                    .filter(|&a| !mentions_x(&in_x, a))
-                    .collect()
-            };
-            let (outside_adds, outside_dels) = (outside(&op.add), outside(&op.del));
+            let outside_adds = op.add.iter().copied().filter(|&a| !x.mentions(a));
+            let outside_dels = op.del.iter().copied().filter(|&a| !x.mentions(a));
             // Outside adds: atoms that only get in the way, or the token leaving X (to the
             // atom every entry took it from). Outside deletes: atoms nothing needs false or
             // that only get in the way, or the token entering X (from that atom).
             let mut ok = true;
-            for &a in &outside_adds {
+            for a in outside_adds {
                 ok &= match group_of(task, a, &adders, &deleters, &mut groups, init) {
                     // The token must come from X (not move between outside atoms).
                     Some(g) => {
@@ -168,15 +154,15 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                             && op
                                 .del
                                 .iter()
-                                .any(|&d| g.member[d as usize] && mentions_x(&in_x, d))
+                                .any(|&d| g.member[d as usize] && x.mentions(d))
                             && *returns
                                 .entry(a)
-                                .or_insert_with(|| token_returns_to(task, &in_x, g, a, &adders))
+                                .or_insert_with(|| token_returns_to(&x, g, a, &adders))
                     }
                     None => obstructive[a as usize],
                 };
             }
-            for &d in &outside_dels {
+            for d in outside_dels {
                 ok &= !negatively_used[d as usize] && !obstructive[d as usize];
                 if ok {
                     if let Some(g) = group_of(task, d, &adders, &deleters, &mut groups, init) {
@@ -184,18 +170,16 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                         ok &= op
                             .add
                             .iter()
-                            .any(|&a| g.member[a as usize] && mentions_x(&in_x, a));
+                            .any(|&a| g.member[a as usize] && x.mentions(a));
                         ok &= *returns
                             .entry(d)
-                            .or_insert_with(|| token_returns_to(task, &in_x, g, d, &adders));
+                            .or_insert_with(|| token_returns_to(&x, g, d, &adders));
                     }
                 }
             }
             if !ok {
                 for &o in &op.args {
-                    if std::mem::replace(&mut in_x[o as usize], false) {
-                        changed = true;
-                    }
+                    changed |= x.remove(o);
                 }
             }
         }
@@ -204,10 +188,10 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
         for seed in seeds {
             if let Some(Some(g)) = groups.get(&seed) {
                 let on_x: Vec<u32> = (0..n_atoms as u32)
-                    .filter(|&a| g.member[a as usize] && holds(a) && mentions_x(&in_x, a))
+                    .filter(|&a| g.member[a as usize] && holds(a) && x.mentions(a))
                     .collect();
                 for a in on_x {
-                    remove_atom_objects(&mut in_x, a, &mut changed);
+                    x.remove_atom_objects(a, &mut changed);
                 }
             }
         }
@@ -216,11 +200,11 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
         }
     }
     let kept = (0..task.operators.len())
-        .filter(|&i| !has_x_arg(&in_x, i))
+        .filter(|&i| !x.has_x_arg(i))
         .map(|i| i as u32)
         .collect();
     let removed_objects = (0..n_objects as u32)
-        .filter(|&o| in_x[o as usize])
+        .filter(|&o| x.in_x[o as usize])
         .collect();
     Pruning {
         removed_objects,
@@ -228,27 +212,81 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
     }
 }
 
-/// Whether atom `a` mentions an object of X.
-fn mentions(task: &GroundTask, in_x: &[bool], a: u32) -> bool {
-    task.atoms[a as usize].1.iter().any(|&o| in_x[o as usize])
+/// The candidate set X, with a count per atom of its arguments in X so that "does this atom
+/// mention X" is one lookup.
+struct XSet<'t> {
+    task: &'t GroundTask,
+    in_x: Vec<bool>,
+    x_args: Vec<u32>,
+    atoms_of_object: Rows,
+}
+
+impl<'t> XSet<'t> {
+    /// Every object.
+    fn all(task: &'t GroundTask) -> Self {
+        let atoms_of_object = Rows::from_pairs(
+            task.objects.len(),
+            task.atoms
+                .iter()
+                .enumerate()
+                .flat_map(|(a, (_, args))| args.iter().map(move |&o| (o, a as u32))),
+        );
+        Self {
+            task,
+            in_x: vec![true; task.objects.len()],
+            x_args: task
+                .atoms
+                .iter()
+                .map(|(_, args)| args.len() as u32)
+                .collect(),
+            atoms_of_object,
+        }
+    }
+
+    /// Whether atom `a` mentions an object of X.
+    fn mentions(&self, a: u32) -> bool {
+        self.x_args[a as usize] > 0
+    }
+
+    /// Whether operator `op` has an argument in X.
+    fn has_x_arg(&self, op: usize) -> bool {
+        self.task.operators[op]
+            .args
+            .iter()
+            .any(|&o| self.in_x[o as usize])
+    }
+
+    /// Takes object `o` out of X; whether it was in.
+    fn remove(&mut self, o: u32) -> bool {
+        if !std::mem::replace(&mut self.in_x[o as usize], false) {
+            return false;
+        }
+        for &a in self.atoms_of_object.get(o as usize) {
+            self.x_args[a as usize] -= 1;
+        }
+        true
+    }
+
+    /// Takes the objects of atom `a` out of X, noting any change.
+    fn remove_atom_objects(&mut self, a: u32, changed: &mut bool) {
+        let task = self.task;
+        for &o in &task.atoms[a as usize].1 {
+            *changed |= self.remove(o);
+        }
+    }
 }
 
 /// Whether, within group `g`, every operator that moves the token from an X atom to an atom
 /// outside X moves it to `g0`, and every operator that moves it from outside X into X takes
 /// it from `g0`: then an X object holding the token always gives it back where it got it.
-fn token_returns_to(
-    task: &GroundTask,
-    in_x: &[bool],
-    g: &Group,
-    g0: u32,
-    adders: &[Vec<u32>],
-) -> bool {
-    let mentions_x = |a: u32| mentions(task, in_x, a);
+fn token_returns_to(x: &XSet, g: &Group, g0: u32, adders: &Rows) -> bool {
+    let task = x.task;
+    let mentions_x = |a: u32| x.mentions(a);
     // Entries into X: an operator adding an X member of the group.
     for (a, _) in g.member.iter().enumerate().filter(|(_, &m)| m) {
         let a = a as u32;
         let into_x = mentions_x(a);
-        for &oi in &adders[a as usize] {
+        for &oi in adders.get(a as usize) {
             let op = &task.operators[oi as usize];
             let from = op
                 .del
@@ -274,8 +312,8 @@ fn token_returns_to(
 fn group_of<'a>(
     task: &GroundTask,
     seed: u32,
-    adders: &[Vec<u32>],
-    deleters: &[Vec<u32>],
+    adders: &Rows,
+    deleters: &Rows,
     groups: &'a mut HashMap<u32, Option<Group>>,
     init: &State,
 ) -> Option<&'a Group> {
@@ -303,8 +341,8 @@ fn group_of<'a>(
 fn grow_group(
     task: &GroundTask,
     seed: u32,
-    adders: &[Vec<u32>],
-    deleters: &[Vec<u32>],
+    adders: &Rows,
+    deleters: &Rows,
     init: &State,
 ) -> Option<Group> {
     const MAX_MEMBERS: usize = 4096;
@@ -318,7 +356,7 @@ fn grow_group(
         next += 1;
         // An operator taking the token from `a` must put it on exactly one new atom: its only
         // add outside the group, when it adds no member yet.
-        for &oi in &deleters[a as usize] {
+        for &oi in deleters.get(a as usize) {
             let op = &task.operators[oi as usize];
             if op.add.iter().any(|&x| member[x as usize]) {
                 continue;
@@ -331,7 +369,7 @@ fn grow_group(
             }
         }
         // An operator putting the token on `a` must take it from one of its preconditions.
-        for &oi in &adders[a as usize] {
+        for &oi in adders.get(a as usize) {
             let op = &task.operators[oi as usize];
             if op.del.iter().any(|&x| member[x as usize]) {
                 continue;
@@ -357,7 +395,12 @@ fn grow_group(
     // one member; exactly one member holds initially.
     let mut touching: Vec<u32> = members
         .iter()
-        .flat_map(|&a| adders[a as usize].iter().chain(&deleters[a as usize]))
+        .flat_map(|&a| {
+            adders
+                .get(a as usize)
+                .iter()
+                .chain(deleters.get(a as usize))
+        })
         .copied()
         .collect();
     touching.sort_unstable();

@@ -5,6 +5,7 @@ use crate::ground::{clear, set, test, GoalSpec, GroundTask, Operator, State};
 use crate::heuristics::relaxed::RelaxedTask;
 use crate::heuristics::{Heuristic, HeuristicKind};
 use crate::prune::{relevant_operators, Pruning};
+use crate::rows::Rows;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
@@ -163,7 +164,7 @@ pub fn search_with_work_limit(
 /// the most selective, e.g. an item's location rather than the robot's), so a state visits only
 /// the operators filed under its true atoms.
 struct SuccessorGenerator {
-    by_atom: Vec<Vec<u32>>,
+    by_atom: Rows,
     unconditional: Vec<u32>,
 }
 
@@ -175,15 +176,28 @@ impl SuccessorGenerator {
                 uses[a as usize] += 1;
             }
         }
-        let mut by_atom = vec![Vec::new(); task.atoms.len()];
-        let mut unconditional = Vec::new();
-        for &i in kept {
-            let op = &task.operators[i as usize];
-            match op.pre_pos.iter().min_by_key(|&&a| (uses[a as usize], a)) {
-                Some(&a) => by_atom[a as usize].push(i),
-                None => unconditional.push(i),
-            }
-        }
+        let filed_under: Vec<Option<u32>> = kept
+            .iter()
+            .map(|&i| {
+                task.operators[i as usize]
+                    .pre_pos
+                    .iter()
+                    .copied()
+                    .min_by_key(|&a| (uses[a as usize], a))
+            })
+            .collect();
+        let by_atom = Rows::from_pairs(
+            task.atoms.len(),
+            kept.iter()
+                .zip(&filed_under)
+                .filter_map(|(&i, a)| a.map(|a| (a, i))),
+        );
+        let unconditional = kept
+            .iter()
+            .zip(&filed_under)
+            .filter(|(_, a)| a.is_none())
+            .map(|(&i, _)| i)
+            .collect();
         Self {
             by_atom,
             unconditional,
@@ -199,7 +213,8 @@ impl SuccessorGenerator {
             while bits != 0 {
                 let a = w * 64 + bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if let Some(ops) = self.by_atom.get(a) {
+                if a < self.by_atom.len() {
+                    let ops = self.by_atom.get(a);
                     out.extend(
                         ops.iter()
                             .copied()

@@ -53,14 +53,14 @@ impl Heuristic for Ff {
             }
             let op = &self.task.ops[o as usize];
             h += op.cost;
-            let applicable = op
-                .pre
+            let pre = self.task.pre_of(o as usize);
+            let applicable = pre
                 .iter()
                 .all(|&p| self.exploration.fact_cost[p as usize] == 0);
             if let (true, Some(orig)) = (applicable, op.original) {
                 preferred.push(orig);
             }
-            stack.extend(op.pre.iter().copied());
+            stack.extend(pre.iter().copied());
         }
         Evaluation {
             value: Some(h),

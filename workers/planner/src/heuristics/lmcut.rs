@@ -22,8 +22,8 @@ impl LmCut {
     pub fn new(task: RelaxedTask) -> Self {
         let base_costs: Vec<u64> = task.ops.iter().map(|o| o.cost).collect();
         let mut producers = vec![Vec::new(); task.facts];
-        for (i, o) in task.ops.iter().enumerate() {
-            for &a in &o.add {
+        for i in 0..task.ops.len() {
+            for &a in task.adds_of(i) {
                 producers[a as usize].push(i as u32);
             }
         }

@@ -4,19 +4,17 @@
 //! operators that delete the atom, so that "not dirty" or "nothing left on the table" inform
 //! the estimate; the reformulation is exact, so hmax and LM-cut stay admissible.
 use crate::ground::{GoalSpec, GroundTask, State};
+use crate::rows::Rows;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 /// Cost of an unreached fact.
 pub const INFINITE: u64 = u64::MAX;
 
-/// A relaxed operator: positive preconditions, add effects, cost.
+/// A relaxed operator: its cost and where it came from; its preconditions and add effects are
+/// [`RelaxedTask::pre_of`] and [`RelaxedTask::adds_of`].
 #[derive(Debug, Clone)]
 pub struct RelaxedOp {
-    /// Preconditions (never empty: the always-true fact stands in).
-    pub pre: Vec<u32>,
-    /// Add effects.
-    pub add: Vec<u32>,
     /// Cost.
     pub cost: u64,
     /// Index of the grounded operator, `None` for the artificial goal operators.
@@ -39,60 +37,32 @@ pub struct RelaxedTask {
     pub true_fact: u32,
     /// The artificial goal fact.
     pub goal_fact: u32,
-    /// The propagation's hot loops read operators' preconditions, effects and consumers from
-    /// these contiguous copies (`Vec`s of `Vec`s cost a cache miss per operator).
-    flat: FlatTask,
-}
-
-/// Compressed-row copies of the operators' preconditions and adds and the facts' consumers.
-#[derive(Debug, Clone, Default)]
-struct FlatTask {
-    pre_start: Vec<u32>,
-    pre: Vec<u32>,
-    add_start: Vec<u32>,
-    add: Vec<u32>,
-    consumer_start: Vec<u32>,
-    consumer: Vec<u32>,
-}
-
-impl FlatTask {
-    fn new(ops: &[RelaxedOp], consumers: &[Vec<u32>]) -> Self {
-        let mut f = FlatTask::default();
-        for o in ops {
-            f.pre_start.push(f.pre.len() as u32);
-            f.pre.extend_from_slice(&o.pre);
-            f.add_start.push(f.add.len() as u32);
-            f.add.extend_from_slice(&o.add);
-        }
-        f.pre_start.push(f.pre.len() as u32);
-        f.add_start.push(f.add.len() as u32);
-        for c in consumers {
-            f.consumer_start.push(f.consumer.len() as u32);
-            f.consumer.extend_from_slice(c);
-        }
-        f.consumer_start.push(f.consumer.len() as u32);
-        f
-    }
+    /// Preconditions (never empty: the always-true fact stands in) and adds of the operators,
+    /// and the consumers of each fact, in compressed rows: the propagation's hot loops read
+    /// them contiguously, and a task is built before every search, where a `Vec` per operator
+    /// costs an allocation each.
+    pre: Rows,
+    add: Rows,
+    consumers: Rows,
 }
 
 impl RelaxedTask {
-    /// Operator `o`'s preconditions (the same as `ops[o].pre`, contiguous in memory).
+    /// Operator `o`'s preconditions.
     #[inline]
     pub fn pre_of(&self, o: usize) -> &[u32] {
-        &self.flat.pre[self.flat.pre_start[o] as usize..self.flat.pre_start[o + 1] as usize]
+        self.pre.get(o)
     }
 
-    /// Operator `o`'s add effects (the same as `ops[o].add`).
+    /// Operator `o`'s add effects.
     #[inline]
     pub fn adds_of(&self, o: usize) -> &[u32] {
-        &self.flat.add[self.flat.add_start[o] as usize..self.flat.add_start[o + 1] as usize]
+        self.add.get(o)
     }
 
     /// The operators needing fact `f`.
     #[inline]
     pub fn consumers_of(&self, f: usize) -> &[u32] {
-        &self.flat.consumer
-            [self.flat.consumer_start[f] as usize..self.flat.consumer_start[f + 1] as usize]
+        self.consumers.get(f)
     }
 
     /// The relaxation of `task` with `goal`.
@@ -118,64 +88,67 @@ impl RelaxedTask {
                 complements.push((a, complement[a as usize]));
             }
         }
-        let with_complements = |pos: &[u32], neg: &[u32]| -> Vec<u32> {
-            let mut pre: Vec<u32> = pos
-                .iter()
-                .copied()
-                .chain(neg.iter().map(|&a| complement[a as usize]))
-                .collect();
-            if pre.is_empty() {
-                pre.push(true_fact);
+        let facts = atoms + 2 + complements.len();
+        let push_pre = |rows: &mut Rows, pos: &[u32], neg: &[u32]| {
+            rows.extend(pos.iter().copied());
+            rows.extend(neg.iter().map(|&a| complement[a as usize]));
+            if pos.is_empty() && neg.is_empty() {
+                rows.push(true_fact);
             }
-            pre
+            rows.close();
         };
-        let mut ops: Vec<RelaxedOp> = kept
-            .iter()
-            .map(|&i| (i, &task.operators[i as usize]))
-            .map(|(i, o)| RelaxedOp {
-                pre: with_complements(&o.pre_pos, &o.pre_neg),
-                add: o
-                    .add
+        let (mut pre, mut add) = (Rows::new(), Rows::new());
+        let mut ops: Vec<RelaxedOp> = Vec::with_capacity(kept.len() + goal.clauses.len());
+        for &i in kept {
+            let o = &task.operators[i as usize];
+            push_pre(&mut pre, &o.pre_pos, &o.pre_neg);
+            add.extend(o.add.iter().copied());
+            add.extend(
+                o.del
                     .iter()
-                    .copied()
-                    .chain(
-                        o.del
-                            .iter()
-                            .filter(|&&d| complement[d as usize] != u32::MAX)
-                            .map(|&d| complement[d as usize]),
-                    )
-                    .collect(),
+                    .filter(|&&d| complement[d as usize] != u32::MAX)
+                    .map(|&d| complement[d as usize]),
+            );
+            add.close();
+            ops.push(RelaxedOp {
                 cost: o.cost,
                 original: Some(i),
-            })
-            .collect();
+            });
+        }
         for (pos, neg) in &goal.clauses {
+            push_pre(&mut pre, pos, neg);
+            add.push(goal_fact);
+            add.close();
             ops.push(RelaxedOp {
-                pre: with_complements(pos, neg),
-                add: vec![goal_fact],
                 cost: 0,
                 original: None,
             });
         }
-        let facts = atoms + 2 + complements.len();
         // Only operators that can contribute to the goal matter to any relaxed estimate:
         // keep those adding a fact the goal needs, transitively through preconditions.
-        let ops = keep_relevant(ops, facts, goal_fact);
-        let mut consumers = vec![Vec::new(); facts];
-        for (i, o) in ops.iter().enumerate() {
-            for &p in &o.pre {
-                consumers[p as usize].push(i as u32);
+        let needed = relevant(&pre, &add, facts, goal_fact);
+        let (mut kept_pre, mut kept_add) = (Rows::new(), Rows::new());
+        let mut kept_ops = Vec::with_capacity(ops.len());
+        for (i, op) in ops.into_iter().enumerate() {
+            if needed[i] {
+                kept_pre.extend(pre.get(i).iter().copied());
+                kept_pre.close();
+                kept_add.extend(add.get(i).iter().copied());
+                kept_add.close();
+                kept_ops.push(op);
             }
         }
-        let flat = FlatTask::new(&ops, &consumers);
+        let consumers = kept_pre.transpose(facts);
         RelaxedTask {
-            ops,
+            ops: kept_ops,
             facts,
             atoms,
             complements,
             true_fact,
             goal_fact,
-            flat,
+            pre: kept_pre,
+            add: kept_add,
+            consumers,
         }
     }
 
@@ -319,7 +292,7 @@ impl Exploration {
         self.op_pre_cost.resize(task.ops.len(), 0);
         self.unsatisfied.clear();
         self.unsatisfied
-            .extend(task.ops.iter().map(|o| o.pre.len() as u32));
+            .extend((0..task.ops.len()).map(|o| task.pre_of(o).len() as u32));
         self.heap.clear();
         // The state's facts cost 0 and come first in Dijkstra order anyway: settle them
         // straight from a list (there are hundreds, counting complements) instead of the heap.
@@ -424,23 +397,18 @@ impl Exploration {
     }
 }
 
-/// The operators that add a fact needed for `goal_fact`, transitively through preconditions
+/// Which operators add a fact needed for `goal_fact`, transitively through preconditions
 /// (backward relevance); dropping the others changes no hmax, hadd, FF or LM-cut value.
-fn keep_relevant(ops: Vec<RelaxedOp>, facts: usize, goal_fact: u32) -> Vec<RelaxedOp> {
-    let mut producers = vec![Vec::new(); facts];
-    for (i, o) in ops.iter().enumerate() {
-        for &a in &o.add {
-            producers[a as usize].push(i as u32);
-        }
-    }
+fn relevant(pre: &Rows, add: &Rows, facts: usize, goal_fact: u32) -> Vec<bool> {
+    let producers = add.transpose(facts);
     let mut fact_needed = vec![false; facts];
-    let mut op_needed = vec![false; ops.len()];
+    let mut op_needed = vec![false; pre.len()];
     fact_needed[goal_fact as usize] = true;
     let mut stack = vec![goal_fact];
     while let Some(f) = stack.pop() {
-        for &o in &producers[f as usize] {
+        for &o in producers.get(f as usize) {
             if !std::mem::replace(&mut op_needed[o as usize], true) {
-                for &p in &ops[o as usize].pre {
+                for &p in pre.get(o as usize) {
                     if !std::mem::replace(&mut fact_needed[p as usize], true) {
                         stack.push(p);
                     }
@@ -448,8 +416,5 @@ fn keep_relevant(ops: Vec<RelaxedOp>, facts: usize, goal_fact: u32) -> Vec<Relax
             }
         }
     }
-    ops.into_iter()
-        .zip(op_needed)
-        .filter_map(|(o, keep)| keep.then_some(o))
-        .collect()
+    op_needed
 }
