@@ -118,6 +118,11 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             }
         }
         for (i, op) in task.operators.iter().enumerate() {
+            if x.is_empty() {
+                // Nothing left to prune (every object of a home, whose picks change their
+                // container's load): no need to look further.
+                break;
+            }
             if !x.has_x_arg(i) {
                 // 1 and 2: operators that stay read X atoms only as they are initially and
                 // write none.
@@ -195,7 +200,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 }
             }
         }
-        if !changed {
+        if !changed || x.is_empty() {
             break;
         }
     }
@@ -217,6 +222,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
 struct XSet<'t> {
     task: &'t GroundTask,
     in_x: Vec<bool>,
+    size: usize,
     x_args: Vec<u32>,
     atoms_of_object: Rows,
 }
@@ -234,6 +240,7 @@ impl<'t> XSet<'t> {
         Self {
             task,
             in_x: vec![true; task.objects.len()],
+            size: task.objects.len(),
             x_args: task
                 .atoms
                 .iter()
@@ -241,6 +248,11 @@ impl<'t> XSet<'t> {
                 .collect(),
             atoms_of_object,
         }
+    }
+
+    /// Whether X has no object left.
+    fn is_empty(&self) -> bool {
+        self.size == 0
     }
 
     /// Whether atom `a` mentions an object of X.
@@ -261,6 +273,7 @@ impl<'t> XSet<'t> {
         if !std::mem::replace(&mut self.in_x[o as usize], false) {
             return false;
         }
+        self.size -= 1;
         for &a in self.atoms_of_object.get(o as usize) {
             self.x_args[a as usize] -= 1;
         }
