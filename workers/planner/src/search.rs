@@ -269,6 +269,60 @@ fn applicable(op: &Operator, s: &State) -> bool {
     op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
 }
 
+/// The open lists' priority of a node with cost `g` and estimate `h` (weights in
+/// thousandths, so that the keys stay integers).
+fn priority(kind: SearchKind) -> impl Fn(u64, u64) -> u64 {
+    let (wg, wh): (u64, u64) = match kind {
+        SearchKind::Astar => (1000, 1000),
+        SearchKind::WeightedAstar(w) => (1000, (w.max(1.0) * 1000.0).round() as u64),
+        SearchKind::Greedy => (0, 1000),
+    };
+    move |g, h| g.saturating_mul(wg).saturating_add(h.saturating_mul(wh))
+}
+
+/// Writes `state` with `op` applied into `out` (a reused buffer).
+fn apply_into(state: &[u64], op: &Operator, out: &mut State) {
+    out.clear();
+    out.extend_from_slice(state);
+    for &d in &op.del {
+        clear(out, d);
+    }
+    for &a in &op.add {
+        set(out, a);
+    }
+}
+
+/// The outcome when the time, memory or expansion limit ends a search before its next
+/// expansion (`stored` states kept so far).
+fn limit_reached(
+    config: &SearchConfig,
+    stats: &SearchStats,
+    stored: usize,
+    bytes_per_state: u64,
+    start: Instant,
+) -> Option<Outcome> {
+    if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+        return Some(Outcome::Timeout);
+    }
+    let memory_check = stats.expanded.is_multiple_of(256);
+    if memory_check
+        && config
+            .memory_limit
+            .is_some_and(|m| stored as u64 * bytes_per_state > m)
+    {
+        return Some(Outcome::LimitReached(format!(
+            "memory limit after {stored} states"
+        )));
+    }
+    if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
+        return Some(Outcome::LimitReached(format!(
+            "expansion limit of {} reached",
+            stats.expanded
+        )));
+    }
+    None
+}
+
 /// Limits of one search beyond its configuration.
 struct Limits {
     /// When it started (for the time limit).
@@ -295,12 +349,7 @@ fn run(
     let words = task.state_words();
     let mut init = init.clone();
     init.resize(words, 0);
-    let (wg, wh): (u64, u64) = match config.kind {
-        SearchKind::Astar => (1000, 1000),
-        SearchKind::WeightedAstar(w) => (1000, (w.max(1.0) * 1000.0).round() as u64),
-        SearchKind::Greedy => (0, 1000),
-    };
-    let key = |g: u64, h: u64| g.saturating_mul(wg).saturating_add(h.saturating_mul(wh));
+    let key = priority(config.kind);
     let mut states: Vec<State> = Vec::new();
     let mut index: StateMap = StateMap::default();
     let mut nodes: Vec<Node> = Vec::new();
@@ -354,19 +403,8 @@ fn run(
         if is_goal(goal, &state) {
             return plan_to(task, &nodes, id);
         }
-        if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
-            return Outcome::Timeout;
-        }
-        let memory_check = stats.expanded.is_multiple_of(256);
-        if memory_check
-            && config
-                .memory_limit
-                .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
-        {
-            return Outcome::LimitReached(format!("memory limit after {} states", states.len()));
-        }
-        if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
-            return Outcome::LimitReached(format!("expansion limit of {} reached", stats.expanded));
+        if let Some(stop) = limit_reached(config, stats, states.len(), bytes_per_state, start) {
+            return stop;
         }
         nodes[id].closed = true;
         stats.expanded += 1;
@@ -387,14 +425,7 @@ fn run(
         for &oi in &applicable_now {
             let op = &task.operators[oi as usize];
             // Most successors are duplicates: build them in a reused buffer, copy only new ones.
-            next.clear();
-            next.extend_from_slice(&state);
-            for &d in &op.del {
-                clear(&mut next, d);
-            }
-            for &a in &op.add {
-                set(&mut next, a);
-            }
+            apply_into(&state, op, &mut next);
             stats.generated += 1;
             let ng = g + op.cost;
             let preferred = use_preferred && preferred_now.binary_search(&oi).is_ok();
@@ -490,12 +521,7 @@ fn run_lazy(
     let words = task.state_words();
     let mut root = init.clone();
     root.resize(words, 0);
-    let (wg, wh): (u64, u64) = match config.kind {
-        SearchKind::Astar => (1000, 1000),
-        SearchKind::WeightedAstar(w) => (1000, (w.max(1.0) * 1000.0).round() as u64),
-        SearchKind::Greedy => (0, 1000),
-    };
-    let key = |g: u64, h: u64| g.saturating_mul(wg).saturating_add(h.saturating_mul(wh));
+    let key = priority(config.kind);
     // Queue entries: (key, parent's h, insertion counter, parent node, operator).
     type Entry = Reverse<(u64, u64, u64, u32, u32)>;
     let mut open: BinaryHeap<Entry> = BinaryHeap::new();
@@ -535,26 +561,9 @@ fn run_lazy(
             if is_goal(goal, &state) {
                 return plan_to(task, &nodes, id);
             }
-            if config.expansion_limit.is_some_and(|l| stats.expanded >= l) {
-                return Outcome::LimitReached(format!(
-                    "expansion limit of {} reached",
-                    stats.expanded
-                ));
-            }
-            // (Reopened states are expanded without an evaluation: check the clock here too.)
-            if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
-                return Outcome::Timeout;
-            }
-            let memory_check = stats.expanded.is_multiple_of(256);
-            if memory_check
-                && config
-                    .memory_limit
-                    .is_some_and(|m| states.len() as u64 * bytes_per_state > m)
-            {
-                return Outcome::LimitReached(format!(
-                    "memory limit after {} states",
-                    states.len()
-                ));
+            // (The clock too: reopened states are expanded without an evaluation.)
+            if let Some(stop) = limit_reached(config, stats, states.len(), bytes_per_state, start) {
+                return stop;
             }
             nodes[id].closed = true;
             stats.expanded += 1;
@@ -596,14 +605,7 @@ fn run_lazy(
         let parent = parent as usize;
         let op = &task.operators[oi as usize];
         let ng = nodes[parent].g + op.cost;
-        next.clear();
-        next.extend_from_slice(&states[nodes[parent].state as usize]);
-        for &d in &op.del {
-            clear(&mut next, d);
-        }
-        for &a in &op.add {
-            set(&mut next, a);
-        }
+        apply_into(&states[nodes[parent].state as usize], op, &mut next);
         if let Some(&sid) = index.get(next.as_slice()) {
             let nid = sid as usize;
             // Reached before at no higher cost (or a dead end): nothing new.

@@ -43,6 +43,31 @@ fn problem(n: usize, balls: &[usize], goal: &str) -> String {
     )
 }
 
+/// A problem of the proptests: balls at places (mod `n`), goals to move the first ones to
+/// `targets`, optionally paint b0, optionally the unsolvable "b0 at p0 and at the last place".
+fn random_problem(
+    n: usize,
+    balls: &[usize],
+    targets: &[usize],
+    paint: bool,
+    unreachable: bool,
+) -> String {
+    let balls: Vec<usize> = balls.iter().map(|b| b % n).collect();
+    let mut goal = String::from("(and (free)");
+    for (k, t) in targets.iter().enumerate().take(balls.len()) {
+        goal.push_str(&format!(" (at b{k} p{})", t % n));
+    }
+    if paint {
+        goal.push_str(" (painted b0)");
+    }
+    if unreachable {
+        // A ball in two places: unsolvable, and a dead end for every heuristic.
+        goal.push_str(&format!(" (at b0 p{}) (at b0 p{})", 0, n - 1));
+    }
+    goal.push(')');
+    problem(n, &balls, &goal)
+}
+
 fn solve(ptext: &str, config: &SearchConfig) -> (Outcome, Option<u64>) {
     let domain = parse_domain("d.pddl", DOMAIN).unwrap();
     let p = parse_problem("p.pddl", ptext).unwrap();
@@ -182,16 +207,7 @@ proptest! {
     /// both.
     #[test]
     fn admissible_heuristics_never_overestimate(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>()) {
-        let balls: Vec<usize> = balls.into_iter().map(|b| b % n).collect();
-        let mut goal = String::from("(and (free)");
-        for (k, t) in targets.iter().enumerate().take(balls.len()) {
-            goal.push_str(&format!(" (at b{k} p{})", t % n));
-        }
-        if paint {
-            goal.push_str(" (painted b0)");
-        }
-        goal.push(')');
-        let p = problem(n, &balls, &goal);
+        let p = random_problem(n, &balls, &targets, paint, false);
         let (o_lm, h_lm) = solve(&p, &astar(HeuristicKind::Lmcut));
         let (o_max, h_max) = solve(&p, &astar(HeuristicKind::Hmax));
         let c = cost(&o_lm);
@@ -206,20 +222,7 @@ proptest! {
     /// cost no less than the optimum; lazy A* is plain A*.
     #[test]
     fn lazy_search_solves_what_eager_search_solves(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>(), unreachable in any::<bool>()) {
-        let balls: Vec<usize> = balls.into_iter().map(|b| b % n).collect();
-        let mut goal = String::from("(and (free)");
-        for (k, t) in targets.iter().enumerate().take(balls.len()) {
-            goal.push_str(&format!(" (at b{k} p{})", t % n));
-        }
-        if paint {
-            goal.push_str(" (painted b0)");
-        }
-        if unreachable {
-            // A ball in two places: unsolvable, and a dead end for every heuristic.
-            goal.push_str(&format!(" (at b0 p{}) (at b0 p{})", 0, n - 1));
-        }
-        goal.push(')');
-        let p = problem(n, &balls, &goal);
+        let p = random_problem(n, &balls, &targets, paint, unreachable);
         let (optimal, _) = solve(&p, &astar(HeuristicKind::Lmcut));
         for kind in [SearchKind::WeightedAstar(2.0), SearchKind::Greedy] {
             for (h, preferred) in [(HeuristicKind::Ff, true), (HeuristicKind::Hadd, false)] {
