@@ -4,6 +4,7 @@
 use super::relaxed::{Combine, Exploration, PreconditionChoice, RelaxedTask, INFINITE};
 use super::{Evaluation, Heuristic};
 use crate::ground::State;
+use crate::rows::Rows;
 
 /// The LM-cut heuristic.
 pub struct LmCut {
@@ -14,19 +15,14 @@ pub struct LmCut {
     pcf: PreconditionChoice,
     in_goal_zone: Vec<bool>,
     reached: Vec<bool>,
-    producers: Vec<Vec<u32>>,
+    producers: Rows,
 }
 
 impl LmCut {
     /// LM-cut for a relaxed task.
     pub fn new(task: RelaxedTask) -> Self {
         let base_costs: Vec<u64> = task.ops.iter().map(|o| o.cost).collect();
-        let mut producers = vec![Vec::new(); task.facts];
-        for i in 0..task.ops.len() {
-            for &a in task.adds_of(i) {
-                producers[a as usize].push(i as u32);
-            }
-        }
+        let producers = task.producers();
         let n_facts = task.facts;
         Self {
             task,
@@ -81,7 +77,7 @@ impl Heuristic for LmCut {
             self.in_goal_zone[goal] = true;
             let mut stack = vec![goal as u32];
             while let Some(f) = stack.pop() {
-                for &o in &self.producers[f as usize] {
+                for &o in self.producers.get(f as usize) {
                     let o = o as usize;
                     if self.exploration.reached(o) && self.costs[o] == 0 {
                         let p = self.pcf.of_op[o] as usize;

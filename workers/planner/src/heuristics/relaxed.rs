@@ -65,6 +65,11 @@ impl RelaxedTask {
         self.consumers.get(f)
     }
 
+    /// For each fact, the operators adding it, ascending.
+    pub(crate) fn producers(&self) -> Rows {
+        self.add.transpose(self.facts)
+    }
+
     /// The relaxation of `task` with `goal`.
     pub fn new(task: &GroundTask, goal: &GoalSpec) -> Self {
         let all: Vec<u32> = (0..task.operators.len() as u32).collect();
