@@ -5,8 +5,10 @@
 //! Static predicates (never in an effect) are evaluated during grounding, quantifiers are
 //! expanded over the typed objects, and each precondition is put in disjunctive normal form:
 //! one operator per disjunct, each a conjunction of positive and negative fluent literals.
+use crate::index::TaskIndex;
 use crate::pddl::{Action, Condition, CostExpr, Domain, Effect, Problem, Term, Typed};
 use std::collections::{BTreeSet, HashMap, HashSet};
+use std::sync::OnceLock;
 
 /// Grounding failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -80,6 +82,9 @@ pub struct GroundTask {
     domain: Domain,
     fluent_predicates: HashSet<String>,
     statics: HashSet<(String, Vec<u32>)>,
+    /// The operator indices every search shares, built on first use and dropped when an atom
+    /// is interned (operators change only while grounding).
+    index: OnceLock<TaskIndex>,
 }
 
 /// A callback over variable bindings during quantifier expansion.
@@ -205,6 +210,7 @@ impl GroundTask {
             domain: domain.clone(),
             fluent_predicates,
             statics: HashSet::new(),
+            index: OnceLock::new(),
         };
         for a in &problem.init {
             let args = task.const_args(&a.args, &a.predicate)?;
@@ -266,7 +272,14 @@ impl GroundTask {
         let id = self.atoms.len() as AtomId;
         self.atoms.push(key.clone());
         self.atom_index.insert(key, id);
+        // The shared index is sized by the atoms: rebuild it on next use.
+        self.index.take();
         id
+    }
+
+    /// The indices over this task's operators that every search reads (see [`TaskIndex`]).
+    pub(crate) fn index(&self) -> &TaskIndex {
+        self.index.get_or_init(|| TaskIndex::new(self))
     }
 
     /// The id of a fluent atom, if it exists.

@@ -11,6 +11,7 @@
 
 pub mod ground;
 pub mod heuristics;
+mod index;
 pub mod pddl;
 pub mod plan;
 pub mod problem;

@@ -57,13 +57,9 @@ struct Group {
 pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> Pruning {
     let n_atoms = task.atoms.len();
     let n_objects = task.objects.len();
+    let index = task.index();
     let holds = |a: u32| (a as usize) < init.len() * 64 && test(init, a);
-    let mut negatively_used = vec![false; n_atoms];
-    for o in &task.operators {
-        for &a in &o.pre_neg {
-            negatively_used[a as usize] = true;
-        }
-    }
+    let mut negatively_used = index.negated_by_operators.clone();
     for (_, neg) in &goal.clauses {
         for &a in neg {
             negatively_used[a as usize] = true;
@@ -72,30 +68,13 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
     // Atoms that only get in the way: never a positive goal, and every operator needing one
     // only deletes it (`dirty` needed by `wash`, which only cleans). A plan without the
     // operators that add one stays valid once it also skips the operators that undo it.
-    let mut obstructive = vec![true; n_atoms];
+    let mut obstructive = index.only_deleted_by_users.clone();
     for (pos, _) in &goal.clauses {
         for &a in pos {
             obstructive[a as usize] = false;
         }
     }
-    for o in &task.operators {
-        for &a in &o.pre_pos {
-            if !(o.add.is_empty() && o.del == [a]) {
-                obstructive[a as usize] = false;
-            }
-        }
-    }
-    let ops_with = |atoms: fn(&crate::ground::Operator) -> &[u32]| {
-        Rows::from_pairs(
-            n_atoms,
-            task.operators
-                .iter()
-                .enumerate()
-                .flat_map(move |(i, o)| atoms(o).iter().map(move |&a| (a, i as u32))),
-        )
-    };
-    let adders = ops_with(|o| &o.add);
-    let deleters = ops_with(|o| &o.del);
+    let (adders, deleters) = (&index.adders, &index.deleters);
     let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
     let mut x = XSet::all(task);
     // Whether the token of the group through an atom returns to it (per fixpoint round: it
@@ -151,7 +130,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             // that only get in the way, or the token entering X (from that atom).
             let mut ok = true;
             for a in outside_adds {
-                ok &= match group_of(task, a, &adders, &deleters, &mut groups, init) {
+                ok &= match group_of(task, a, adders, deleters, &mut groups, init) {
                     // The token must come from X (not move between outside atoms).
                     Some(g) => {
                         !negatively_used[a as usize]
@@ -162,7 +141,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                                 .any(|&d| g.member[d as usize] && x.mentions(d))
                             && *returns
                                 .entry(a)
-                                .or_insert_with(|| token_returns_to(&x, g, a, &adders))
+                                .or_insert_with(|| token_returns_to(&x, g, a, adders))
                     }
                     None => obstructive[a as usize],
                 };
@@ -170,7 +149,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             for d in outside_dels {
                 ok &= !negatively_used[d as usize] && !obstructive[d as usize];
                 if ok {
-                    if let Some(g) = group_of(task, d, &adders, &deleters, &mut groups, init) {
+                    if let Some(g) = group_of(task, d, adders, deleters, &mut groups, init) {
                         // The token must go into X.
                         ok &= op
                             .add
@@ -178,7 +157,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                             .any(|&a| g.member[a as usize] && x.mentions(a));
                         ok &= *returns
                             .entry(d)
-                            .or_insert_with(|| token_returns_to(&x, g, d, &adders));
+                            .or_insert_with(|| token_returns_to(&x, g, d, adders));
                     }
                 }
             }
@@ -224,19 +203,12 @@ struct XSet<'t> {
     in_x: Vec<bool>,
     size: usize,
     x_args: Vec<u32>,
-    atoms_of_object: Rows,
+    atoms_of_object: &'t Rows,
 }
 
 impl<'t> XSet<'t> {
     /// Every object.
     fn all(task: &'t GroundTask) -> Self {
-        let atoms_of_object = Rows::from_pairs(
-            task.objects.len(),
-            task.atoms
-                .iter()
-                .enumerate()
-                .flat_map(|(a, (_, args))| args.iter().map(move |&o| (o, a as u32))),
-        );
         Self {
             task,
             in_x: vec![true; task.objects.len()],
@@ -246,7 +218,7 @@ impl<'t> XSet<'t> {
                 .iter()
                 .map(|(_, args)| args.len() as u32)
                 .collect(),
-            atoms_of_object,
+            atoms_of_object: &task.index().atoms_of_object,
         }
     }
 

@@ -3,7 +3,7 @@
 //! `Vec` per row costs an allocation each, and its hot loops read them contiguously.
 
 /// Rows of `u32` items: row `i` is `items[start[i]..start[i + 1]]`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct Rows {
     start: Vec<u32>,
     items: Vec<u32>,

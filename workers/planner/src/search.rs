@@ -139,11 +139,18 @@ pub fn search_with_work_limit(
     stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
     let relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
     let mut h: Box<dyn Heuristic> = config.heuristic.build(relaxed);
-    let successors = SuccessorGenerator::new(task, &pruning.kept);
+    // Every operator kept (homes): the task's shared generator; otherwise one for the rest.
+    let own_successors;
+    let successors = if pruning.kept.len() == task.operators.len() {
+        &task.index().successors
+    } else {
+        own_successors = SuccessorGenerator::new(task, &pruning.kept);
+        &own_successors
+    };
     let lazy = config.lazy && config.kind != SearchKind::Astar;
     let outcome = if lazy { run_lazy } else { run }(
         task,
-        &successors,
+        successors,
         init,
         goal,
         config,
@@ -163,13 +170,15 @@ pub fn search_with_work_limit(
 /// is filed under one of its positive preconditions (the one fewest operators share, usually
 /// the most selective, e.g. an item's location rather than the robot's), so a state visits only
 /// the operators filed under its true atoms.
-struct SuccessorGenerator {
+#[derive(Debug, Clone)]
+pub(crate) struct SuccessorGenerator {
     by_atom: Rows,
     unconditional: Vec<u32>,
 }
 
 impl SuccessorGenerator {
-    fn new(task: &GroundTask, kept: &[u32]) -> Self {
+    /// The generator over the operators `kept`.
+    pub(crate) fn new(task: &GroundTask, kept: &[u32]) -> Self {
         let mut uses = vec![0u32; task.atoms.len()];
         for &i in kept {
             for &a in &task.operators[i as usize].pre_pos {

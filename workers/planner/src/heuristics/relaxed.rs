@@ -13,7 +13,7 @@ pub const INFINITE: u64 = u64::MAX;
 
 /// A relaxed operator: its cost and where it came from; its preconditions and add effects are
 /// [`RelaxedTask::pre_of`] and [`RelaxedTask::adds_of`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RelaxedOp {
     /// Cost.
     pub cost: u64,
@@ -23,7 +23,7 @@ pub struct RelaxedOp {
 
 /// The delete relaxation with an artificial goal fact reached by one zero-cost operator per
 /// goal clause.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RelaxedTask {
     /// Operators.
     pub ops: Vec<RelaxedOp>,
@@ -79,49 +79,154 @@ impl RelaxedTask {
     /// The relaxation of `task` restricted to the operators `kept` (indices, e.g. what
     /// [`crate::prune`] leaves), with `goal`.
     pub fn with_operators(task: &GroundTask, goal: &GoalSpec, kept: &[u32]) -> Self {
+        if kept.len() == task.operators.len() {
+            if let Some(relaxed) = Self::from_index(task, goal) {
+                return relaxed;
+            }
+        }
+        Self::build(task, goal, kept)
+    }
+
+    /// The relaxation of every operator with `goal`, from the task's shared
+    /// [`RelaxedBase`]: only the goal's operators and the relevance pass are per goal. `None`
+    /// when the goal negates an atom that no operator does (it needs a complement fact the
+    /// base lacks). Gives exactly what [`RelaxedTask::build`] gives.
+    fn from_index(task: &GroundTask, goal: &GoalSpec) -> Option<Self> {
+        let index = task.index();
+        let base = &index.relaxed;
+        let atoms = task.atoms.len();
+        let negated_in_goal = goal.clauses.iter().flat_map(|(_, n)| n.iter());
+        for &a in negated_in_goal {
+            if base.complement[a as usize] == u32::MAX {
+                return None;
+            }
+        }
+        let (true_fact, goal_fact) = (atoms as u32, atoms as u32 + 1);
+        let facts = atoms + 2 + base.complements.len();
+        let mut goal_pre = Rows::new();
+        for (pos, neg) in &goal.clauses {
+            push_precondition(&mut goal_pre, pos, neg, &base.complement, true_fact);
+        }
+        // Backward relevance as in `relevant`, with the producers of a fact read from the
+        // shared rows: an atom's adders, a complement's atom's deleters, the goal operators.
+        let n = task.operators.len();
+        let mut fact_needed = vec![false; facts];
+        let mut op_needed = vec![false; n];
+        fact_needed[goal_fact as usize] = true;
+        let mut stack = Vec::new();
+        for k in 0..goal_pre.len() {
+            for &p in goal_pre.get(k) {
+                if !std::mem::replace(&mut fact_needed[p as usize], true) {
+                    stack.push(p);
+                }
+            }
+        }
+        while let Some(f) = stack.pop() {
+            let f = f as usize;
+            let producers = if f < atoms {
+                index.adders.get(f)
+            } else if f >= atoms + 2 {
+                index
+                    .deleters
+                    .get(base.complements[f - atoms - 2].0 as usize)
+            } else {
+                &[]
+            };
+            for &o in producers {
+                if !std::mem::replace(&mut op_needed[o as usize], true) {
+                    for &p in base.pre.get(o as usize) {
+                        if !std::mem::replace(&mut fact_needed[p as usize], true) {
+                            stack.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        let relevant: Vec<u32> = (0..n as u32).filter(|&o| op_needed[o as usize]).collect();
+        let every_operator = relevant.len() == n;
+        let (mut pre, mut add) = if every_operator {
+            (base.pre.clone(), base.add.clone())
+        } else {
+            let (mut pre, mut add) = (Rows::new(), Rows::new());
+            for &o in &relevant {
+                pre.extend(base.pre.get(o as usize).iter().copied());
+                pre.close();
+                add.extend(base.add.get(o as usize).iter().copied());
+                add.close();
+            }
+            (pre, add)
+        };
+        let mut ops: Vec<RelaxedOp> = relevant
+            .iter()
+            .map(|&o| RelaxedOp {
+                cost: base.cost[o as usize],
+                original: Some(o),
+            })
+            .collect();
+        for k in 0..goal_pre.len() {
+            pre.extend(goal_pre.get(k).iter().copied());
+            pre.close();
+            add.push(goal_fact);
+            add.close();
+            ops.push(RelaxedOp {
+                cost: 0,
+                original: None,
+            });
+        }
+        let consumers = if every_operator {
+            // The goal operators come last, so appending them to the shared consumer rows
+            // keeps every row ascending, as a transpose would.
+            let extra = Rows::from_pairs(
+                facts,
+                (0..goal_pre.len())
+                    .flat_map(|k| goal_pre.get(k).iter().map(move |&p| (p, (n + k) as u32))),
+            );
+            let mut consumers = Rows::new();
+            for f in 0..facts {
+                consumers.extend(base.consumers.get(f).iter().copied());
+                consumers.extend(extra.get(f).iter().copied());
+                consumers.close();
+            }
+            consumers
+        } else {
+            pre.transpose(facts)
+        };
+        Some(RelaxedTask {
+            ops,
+            facts,
+            atoms,
+            complements: base.complements.clone(),
+            true_fact,
+            goal_fact,
+            pre,
+            add,
+            consumers,
+        })
+    }
+
+    /// The relaxation of the operators `kept` with `goal`, built from the operators.
+    fn build(task: &GroundTask, goal: &GoalSpec, kept: &[u32]) -> Self {
         let atoms = task.atoms.len();
         let (true_fact, goal_fact) = (atoms as u32, atoms as u32 + 1);
-        let mut complement = vec![u32::MAX; atoms];
-        let mut complements = Vec::new();
         let negated = kept
             .iter()
             .flat_map(|&i| task.operators[i as usize].pre_neg.iter())
             .chain(goal.clauses.iter().flat_map(|(_, n)| n.iter()));
-        for &a in negated {
-            if complement[a as usize] == u32::MAX {
-                complement[a as usize] = (atoms + 2 + complements.len()) as u32;
-                complements.push((a, complement[a as usize]));
-            }
-        }
+        let (complement, complements) = complement_facts(atoms, negated);
         let facts = atoms + 2 + complements.len();
-        let push_pre = |rows: &mut Rows, pos: &[u32], neg: &[u32]| {
-            rows.extend(pos.iter().copied());
-            rows.extend(neg.iter().map(|&a| complement[a as usize]));
-            if pos.is_empty() && neg.is_empty() {
-                rows.push(true_fact);
-            }
-            rows.close();
-        };
         let (mut pre, mut add) = (Rows::new(), Rows::new());
         let mut ops: Vec<RelaxedOp> = Vec::with_capacity(kept.len() + goal.clauses.len());
         for &i in kept {
             let o = &task.operators[i as usize];
-            push_pre(&mut pre, &o.pre_pos, &o.pre_neg);
-            add.extend(o.add.iter().copied());
-            add.extend(
-                o.del
-                    .iter()
-                    .filter(|&&d| complement[d as usize] != u32::MAX)
-                    .map(|&d| complement[d as usize]),
-            );
-            add.close();
+            push_precondition(&mut pre, &o.pre_pos, &o.pre_neg, &complement, true_fact);
+            push_adds(&mut add, o, &complement);
             ops.push(RelaxedOp {
                 cost: o.cost,
                 original: Some(i),
             });
         }
         for (pos, neg) in &goal.clauses {
-            push_pre(&mut pre, pos, neg);
+            push_precondition(&mut pre, pos, neg, &complement, true_fact);
             add.push(goal_fact);
             add.close();
             ops.push(RelaxedOp {
@@ -183,6 +288,94 @@ impl RelaxedTask {
                 }
                 bits &= bits - 1;
             }
+        }
+    }
+}
+
+/// Complement facts for the `negated` atoms, numbered after the atoms, the always-true fact
+/// and the goal fact in order of first occurrence: (complement of each atom, `u32::MAX` for
+/// none; (atom, complement) pairs).
+fn complement_facts<'a>(
+    atoms: usize,
+    negated: impl Iterator<Item = &'a u32>,
+) -> (Vec<u32>, Vec<(u32, u32)>) {
+    let mut complement = vec![u32::MAX; atoms];
+    let mut complements = Vec::new();
+    for &a in negated {
+        if complement[a as usize] == u32::MAX {
+            complement[a as usize] = (atoms + 2 + complements.len()) as u32;
+            complements.push((a, complement[a as usize]));
+        }
+    }
+    (complement, complements)
+}
+
+/// Appends a relaxed precondition row: the positive atoms, the complements of the negative
+/// ones, or the always-true fact when there are none (so that no row is empty).
+fn push_precondition(
+    rows: &mut Rows,
+    pos: &[u32],
+    neg: &[u32],
+    complement: &[u32],
+    true_fact: u32,
+) {
+    rows.extend(pos.iter().copied());
+    rows.extend(neg.iter().map(|&a| complement[a as usize]));
+    if pos.is_empty() && neg.is_empty() {
+        rows.push(true_fact);
+    }
+    rows.close();
+}
+
+/// Appends a relaxed add row: the operator's adds and the complements of its deletes.
+fn push_adds(rows: &mut Rows, o: &crate::ground::Operator, complement: &[u32]) {
+    rows.extend(o.add.iter().copied());
+    rows.extend(
+        o.del
+            .iter()
+            .filter(|&&d| complement[d as usize] != u32::MAX)
+            .map(|&d| complement[d as usize]),
+    );
+    rows.close();
+}
+
+/// The relaxation of every operator of a task without a goal, built once per task
+/// ([`crate::index::TaskIndex`]): in homes pruning keeps every operator, and building this
+/// before each search was a fifth of labelling.
+#[derive(Debug, Clone)]
+pub(crate) struct RelaxedBase {
+    /// Complement fact of each atom (`u32::MAX`: none), for the atoms operators negate.
+    complement: Vec<u32>,
+    /// (atom, complement fact) pairs, in numbering order.
+    complements: Vec<(u32, u32)>,
+    /// Operator costs.
+    cost: Vec<u64>,
+    pre: Rows,
+    add: Rows,
+    /// Consumers of each fact among the operators (no goal operators).
+    consumers: Rows,
+}
+
+impl RelaxedBase {
+    /// The relaxation of every operator of `task`.
+    pub(crate) fn new(task: &GroundTask) -> Self {
+        let atoms = task.atoms.len();
+        let true_fact = atoms as u32;
+        let negated = task.operators.iter().flat_map(|o| o.pre_neg.iter());
+        let (complement, complements) = complement_facts(atoms, negated);
+        let (mut pre, mut add) = (Rows::new(), Rows::new());
+        for o in &task.operators {
+            push_precondition(&mut pre, &o.pre_pos, &o.pre_neg, &complement, true_fact);
+            push_adds(&mut add, o, &complement);
+        }
+        let consumers = pre.transpose(atoms + 2 + complements.len());
+        Self {
+            complement,
+            complements,
+            cost: task.operators.iter().map(|o| o.cost).collect(),
+            pre,
+            add,
+            consumers,
         }
     }
 }
@@ -422,4 +615,77 @@ fn relevant(pre: &Rows, add: &Rows, facts: usize, goal_fact: u32) -> Vec<bool> {
         }
     }
     op_needed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RelaxedTask;
+    use crate::ground::GroundTask;
+    use crate::pddl::{parse_domain, parse_problem};
+    use crate::world::EnvPlanner;
+    use foresight_world::home::{self, HomeSettings};
+    use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+
+    /// The relaxation from the shared index equals the one built from the operators, for
+    /// every task goal of a home and a restaurant (both with and without the relevance pass
+    /// dropping operators).
+    #[test]
+    fn shared_relaxation_equals_the_one_built_per_goal() {
+        let envs = [
+            home::generate(5, HomeSettings { rooms: Some(4) }).unwrap(),
+            restaurant::generate(5, RestaurantSettings::default(), LayoutSource::Procedural)
+                .unwrap(),
+        ];
+        let (mut every_operator, mut fewer) = (0, 0);
+        for env in &envs {
+            let mut planner = EnvPlanner::new(env).unwrap();
+            let goals: Vec<_> = env
+                .tasks
+                .tasks
+                .iter()
+                .map(|t| planner.goal(env, &t.task.goal).unwrap())
+                .collect();
+            let task = &planner.task;
+            let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+            for goal in &goals {
+                let built = RelaxedTask::build(task, goal, &all);
+                if let Some(shared) = RelaxedTask::from_index(task, goal) {
+                    assert_eq!(shared, built);
+                    if shared.ops.len() == task.operators.len() + goal.clauses.len() {
+                        every_operator += 1;
+                    } else {
+                        fewer += 1;
+                    }
+                }
+                assert_eq!(RelaxedTask::with_operators(task, goal, &all), built);
+            }
+        }
+        assert!(every_operator > 0 && fewer > 0, "{every_operator} {fewer}");
+    }
+
+    /// A goal negating an atom no operator negates needs a complement fact of its own: the
+    /// relaxation is then built per goal, and still right.
+    #[test]
+    fn goal_only_negations_fall_back_to_building() {
+        let domain = parse_domain(
+            "d.pddl",
+            "(define (domain d) (:requirements :strips :negative-preconditions)
+               (:predicates (p) (q))
+               (:action set-p :parameters () :precondition (q) :effect (p))
+               (:action clear-q :parameters () :precondition (p) :effect (not (q))))",
+        )
+        .unwrap();
+        let problem = parse_problem(
+            "p.pddl",
+            "(define (problem p) (:domain d) (:init (q)) (:goal (and (p) (not (q)))))",
+        )
+        .unwrap();
+        let mut task = GroundTask::new(&domain, &problem).unwrap();
+        let goal = task.goal(&problem.goal).unwrap();
+        let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+        assert!(RelaxedTask::from_index(&task, &goal).is_none());
+        let relaxed = RelaxedTask::with_operators(&task, &goal, &all);
+        assert_eq!(relaxed, RelaxedTask::build(&task, &goal, &all));
+        assert_eq!(relaxed.complements.len(), 1);
+    }
 }

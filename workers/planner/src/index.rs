@@ -1,0 +1,73 @@
+//! Indices over a grounded task's operators that depend on neither the initial state nor the
+//! goal, built once per task (so once per environment, see [`crate::world::EnvPlanner`]) and
+//! shared by every search: before each search, rebuilding them was about half of home
+//! labelling, where pruning keeps every operator and searches expand a handful of states.
+use crate::ground::GroundTask;
+use crate::heuristics::relaxed::RelaxedBase;
+use crate::rows::Rows;
+use crate::search::SuccessorGenerator;
+
+/// What every search of a task reads: operators by atom, atoms by object, the relaxation
+/// and the successor generator over all operators.
+#[derive(Debug, Clone)]
+pub(crate) struct TaskIndex {
+    /// For each atom, the operators adding it, ascending.
+    pub(crate) adders: Rows,
+    /// For each atom, the operators deleting it, ascending.
+    pub(crate) deleters: Rows,
+    /// For each object, the atoms mentioning it, ascending.
+    pub(crate) atoms_of_object: Rows,
+    /// Atoms that some operator needs false.
+    pub(crate) negated_by_operators: Vec<bool>,
+    /// Atoms that every operator needing them only deletes (pruning's "obstructive" atoms,
+    /// before the goal is taken into account).
+    pub(crate) only_deleted_by_users: Vec<bool>,
+    /// The delete relaxation of every operator, without a goal.
+    pub(crate) relaxed: RelaxedBase,
+    /// Applicable-operator lookup over every operator.
+    pub(crate) successors: SuccessorGenerator,
+}
+
+impl TaskIndex {
+    /// Builds the indices of `task`.
+    pub(crate) fn new(task: &GroundTask) -> Self {
+        let n_atoms = task.atoms.len();
+        let ops_with = |atoms: fn(&crate::ground::Operator) -> &[u32]| {
+            Rows::from_pairs(
+                n_atoms,
+                task.operators
+                    .iter()
+                    .enumerate()
+                    .flat_map(move |(i, o)| atoms(o).iter().map(move |&a| (a, i as u32))),
+            )
+        };
+        let mut negated_by_operators = vec![false; n_atoms];
+        let mut only_deleted_by_users = vec![true; n_atoms];
+        for o in &task.operators {
+            for &a in &o.pre_neg {
+                negated_by_operators[a as usize] = true;
+            }
+            for &a in &o.pre_pos {
+                if !(o.add.is_empty() && o.del == [a]) {
+                    only_deleted_by_users[a as usize] = false;
+                }
+            }
+        }
+        let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+        Self {
+            adders: ops_with(|o| &o.add),
+            deleters: ops_with(|o| &o.del),
+            atoms_of_object: Rows::from_pairs(
+                task.objects.len(),
+                task.atoms
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(a, (_, args))| args.iter().map(move |&o| (o, a as u32))),
+            ),
+            negated_by_operators,
+            only_deleted_by_users,
+            relaxed: RelaxedBase::new(task),
+            successors: SuccessorGenerator::new(task, &all),
+        }
+    }
+}
