@@ -12,6 +12,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeSet;
 
+/// Expansions each augmented task gets by default. On 2 default restaurants the candidates'
+/// median was 33 expansions and the 1% over 5,000 took 60% of the planning; on 4 restaurants
+/// × 10 tasks this budget halved anticipatory planning against the 2-second limit it
+/// replaces, with the same decisions (docs/BENCHMARKS.md).
+pub const CANDIDATE_EXPANSIONS: u64 = 2000;
+
 /// Knobs of the anticipatory search (defaults as reference.md).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AnticipatorySettings {
@@ -23,8 +29,9 @@ pub struct AnticipatorySettings {
     pub max_task_specific: usize,
     /// Most placements one sampled augmentation adds.
     pub max_added: usize,
-    /// Search time allowed for each augmented task (a candidate that needs more is dropped).
-    pub candidate_time_limit: std::time::Duration,
+    /// Expansions allowed for each augmented task (a candidate that needs more is dropped;
+    /// see [`Planning::plan_goal_within`]).
+    pub candidate_expansions: u64,
     /// Seed of the sampling.
     pub seed: u64,
 }
@@ -36,7 +43,7 @@ impl Default for AnticipatorySettings {
             band_cells: 25.0,
             max_task_specific: 50,
             max_added: 2,
-            candidate_time_limit: std::time::Duration::from_secs(2),
+            candidate_expansions: CANDIDATE_EXPANSIONS,
             seed: 0,
         }
     }
@@ -285,7 +292,7 @@ pub fn plan(
     let mut plans = Vec::new();
     for &i in &survivors {
         let goal = augmented_goal(&planning.env, &task_goal, &cands[i]);
-        match planning.plan_goal_within(state, &goal, &task_id, settings.candidate_time_limit) {
+        match planning.plan_goal_within(state, &goal, &task_id, settings.candidate_expansions) {
             Ok(p) => plans.push((i, p)),
             // An augmentation may be unreachable or too hard: it is just not a candidate.
             Err(PlanError::Unsolvable { .. } | PlanError::Limit { .. }) => {}

@@ -1,7 +1,9 @@
 //! One environment ready to plan in: grounded once, every task goal compiled once; plans
 //! come back with their end state as a world [`State`].
 use foresight_planner::ground::GoalSpec;
-use foresight_planner::search::{optimal_portfolio, satisficing, Outcome, SearchConfig};
+use foresight_planner::search::{
+    optimal_portfolio, satisficing, satisficing_falling_back_after, Outcome, SearchConfig,
+};
 use foresight_planner::world::EnvPlanner;
 use foresight_schema::{Environment, Goal, Location, State};
 
@@ -113,28 +115,56 @@ impl Planning {
         self.plan_spec(state, &spec, name)
     }
 
-    /// Plans a goal with at most `limit` of search time (tighter than the configuration's):
-    /// for optional candidates, whose failure only means they are not taken.
+    /// Plans a goal within `expansions` expanded states (besides the configuration's limits),
+    /// for optional goals whose failure only means they are not taken (anticipatory
+    /// candidates, a whole preparation at once). Weighted A* + FF gets half of them before
+    /// h_add takes over ([`satisficing_falling_back_after`]). A budget of expansions, not
+    /// time: which candidates survive must not depend on the machine or its load.
     pub fn plan_goal_within(
         &mut self,
         state: &State,
         goal: &Goal,
         name: &str,
-        limit: std::time::Duration,
+        expansions: u64,
     ) -> Result<Plan, PlanError> {
-        let saved = self.config.time_limit;
-        self.config.time_limit = Some(saved.map_or(limit, |t| t.min(limit)));
-        let result = self.plan_goal(state, goal, name);
-        self.config.time_limit = saved;
-        result
+        let spec = self
+            .planner
+            .goal(&self.env, goal)
+            .map_err(|e| PlanError::Setup(format!("{name}: {e}")))?;
+        self.plan_spec_within(state, &spec, name, Some(expansions))
     }
 
     fn plan_spec(&mut self, state: &State, goal: &GoalSpec, name: &str) -> Result<Plan, PlanError> {
+        self.plan_spec_within(state, goal, name, None)
+    }
+
+    fn plan_spec_within(
+        &mut self,
+        state: &State,
+        goal: &GoalSpec,
+        name: &str,
+        expansions: Option<u64>,
+    ) -> Result<Plan, PlanError> {
         let init = self.planner.search_state(&self.env, state);
-        let (outcome, stats) = if self.portfolio {
-            optimal_portfolio(&self.planner.task, &init, goal, &self.config)
-        } else {
-            satisficing(&self.planner.task, &init, goal, &self.config)
+        let task = &self.planner.task;
+        let (outcome, stats) = match expansions {
+            None if self.portfolio => optimal_portfolio(task, &init, goal, &self.config),
+            None => satisficing(task, &init, goal, &self.config),
+            Some(budget) => {
+                let config = SearchConfig {
+                    expansion_limit: Some(
+                        self.config
+                            .expansion_limit
+                            .map_or(budget, |l| l.min(budget)),
+                    ),
+                    ..self.config.clone()
+                };
+                if self.portfolio {
+                    optimal_portfolio(task, &init, goal, &config)
+                } else {
+                    satisficing_falling_back_after(task, &init, goal, &config, budget / 2)
+                }
+            }
         };
         match outcome {
             Outcome::Solved { plan, cost } => {

@@ -53,10 +53,13 @@ pub struct Preparation {
     pub complete: bool,
 }
 
-/// Time the whole placement conjunction gets before [`plan_to_placements`] goes one object
-/// at a time (a home with forty objects to rearrange under capacities can take the whole
-/// planner limit and more as one goal).
-pub const WHOLE_GOAL_LIMIT: std::time::Duration = std::time::Duration::from_secs(2);
+/// Expansions the whole placement conjunction gets before [`plan_to_placements`] goes one
+/// object at a time (a home with forty objects to rearrange under capacities can take the
+/// whole planner limit and more as one goal). Expansions, not time, so that the prepared
+/// plan is the same on any machine. Measured (docs/BENCHMARKS.md): restaurant preparations
+/// needed at most 276 expansions as one goal; in ProcTHOR houses the whole goal failed every
+/// time, and the one-object steps took 5-7 expansions each.
+pub const WHOLE_GOAL_EXPANSIONS: u64 = 2_000;
 
 /// The placement atoms of `target` that `state` does not have yet, in object order.
 fn changed_placements(env: &Environment, state: &State, target: &State) -> Vec<Goal> {
@@ -74,7 +77,7 @@ fn changed_placements(env: &Environment, state: &State, target: &State) -> Vec<G
 }
 
 /// Plans from `state` to `target`'s placements with the hand free: the whole conjunction
-/// within [`WHOLE_GOAL_LIMIT`]; failing that, one more object at a time (each step keeps the
+/// within [`WHOLE_GOAL_EXPANSIONS`]; failing that, one more object at a time (each step keeps the
 /// objects placed so far), stopping at the first step the planner cannot finish. Returns the
 /// plan and whether it reaches every placement.
 pub fn plan_to_placements(
@@ -84,7 +87,7 @@ pub fn plan_to_placements(
 ) -> Result<(Plan, bool), PlanError> {
     let env = planning.env.clone();
     let goal = placement_goal(&env, target);
-    match planning.plan_goal_within(state, &goal, "prepare", WHOLE_GOAL_LIMIT) {
+    match planning.plan_goal_within(state, &goal, "prepare", WHOLE_GOAL_EXPANSIONS) {
         Ok(plan) => return Ok((plan, true)),
         Err(PlanError::Limit { .. }) => {}
         Err(e) => return Err(e),

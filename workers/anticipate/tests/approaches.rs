@@ -231,3 +231,27 @@ fn sequences_run_every_approach_from_the_same_start() {
     )
     .is_err());
 }
+
+#[test]
+fn optional_goals_get_a_budget_of_expansions() {
+    let mut p = planning(12);
+    let state = states::random_state(&p.env, 5).unwrap();
+    let tidy = states::initial_state(&p.env).unwrap();
+    let whole = placement_goal(&p.env, &tidy);
+    let unbounded = p.plan_goal(&state, &whole, "tidy").unwrap();
+    assert!(unbounded.expanded > 2);
+    // Too few expansions: the goal is dropped as over its limit, not reported unsolvable.
+    assert!(matches!(
+        p.plan_goal_within(&state, &whole, "tidy", 2),
+        Err(PlanError::Limit { .. })
+    ));
+    // Enough for FF's half of the budget: the same plan as without one, every time.
+    let budget = 2 * unbounded.expanded;
+    for _ in 0..2 {
+        let within = p.plan_goal_within(&state, &whole, "tidy", budget).unwrap();
+        assert_eq!(
+            (&within.ops, within.cost, within.expanded),
+            (&unbounded.ops, unbounded.cost, unbounded.expanded)
+        );
+    }
+}

@@ -681,13 +681,27 @@ pub fn satisficing(
     goal: &GoalSpec,
     config: &SearchConfig,
 ) -> (Outcome, SearchStats) {
+    satisficing_falling_back_after(task, init, goal, config, FF_FALLBACK_EXPANSIONS)
+}
+
+/// [`satisficing`] with FF's share given: FF for `ff_expansions` (or the configured expansion
+/// limit, if lower), then h_add for the rest of the limits. Small budgets (an optional
+/// candidate of anticipatory planning: a few thousand expansions) split this way lose fewer
+/// goals than FF alone on its plateaus.
+pub fn satisficing_falling_back_after(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+    ff_expansions: u64,
+) -> (Outcome, SearchStats) {
     if config.heuristic != HeuristicKind::Ff || config.kind == SearchKind::Astar {
         return search(task, init, goal, config);
     }
     let start = Instant::now();
     let budget = config
         .expansion_limit
-        .map_or(FF_FALLBACK_EXPANSIONS, |l| l.min(FF_FALLBACK_EXPANSIONS));
+        .map_or(ff_expansions, |l| l.min(ff_expansions));
     let first = SearchConfig {
         expansion_limit: Some(budget),
         ..config.clone()
