@@ -396,15 +396,60 @@ pub struct Exploration {
     pub fact_cost: Vec<u64>,
     /// The operator that gave each fact its cost (`u32::MAX` for initial facts).
     pub supporter: Vec<u32>,
-    /// Combined precondition cost of each operator.
-    pub op_pre_cost: Vec<u64>,
-    unsatisfied: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Per operator: combined precondition cost and preconditions not yet reached, side by
+    /// side (a consumer visit, the hottest step, then touches one cache line, not two).
+    ops: Vec<OpProgress>,
+    /// `ops` before a run (cost 0, every precondition unsatisfied), copied in at its start.
+    ops_at_start: Vec<OpProgress>,
+    heap: CostQueue,
     initial: Vec<u32>,
     scratch: Vec<u32>,
     /// Operator visits so far, over every run: a measure of work that, unlike time, is the
     /// same on every machine and under any load.
     pub work: u64,
+}
+
+/// The propagation's priority queue of (cost, fact), popped in (cost, fact) order. Costs
+/// below 2³² (all of them in practice) travel packed into one `u64` with the fact in the low
+/// bits: half the size of a tuple and one comparison, so sifting is cheaper (the heap was
+/// a seventh of evaluation time). Larger costs go to a second heap, popped only when the
+/// first is empty: each holds larger costs than any in the first, and the propagations only
+/// push costs at least the one last popped, so the order is the same as one heap's.
+#[derive(Debug, Clone, Default)]
+struct CostQueue {
+    packed: BinaryHeap<Reverse<u64>>,
+    large: BinaryHeap<Reverse<(u64, u32)>>,
+}
+
+impl CostQueue {
+    fn clear(&mut self) {
+        self.packed.clear();
+        self.large.clear();
+    }
+
+    #[inline]
+    fn push(&mut self, cost: u64, fact: u32) {
+        if cost < 1 << 32 {
+            self.packed.push(Reverse(cost << 32 | fact as u64));
+        } else {
+            self.large.push(Reverse((cost, fact)));
+        }
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(u64, u32)> {
+        match self.packed.pop() {
+            Some(Reverse(key)) => Some((key >> 32, key as u32)),
+            None => self.large.pop().map(|Reverse(pair)| pair),
+        }
+    }
+}
+
+/// An operator's progress in a propagation.
+#[derive(Debug, Clone, Copy, Default)]
+struct OpProgress {
+    pre_cost: u64,
+    unsatisfied: u32,
 }
 
 /// Each reached operator's costliest precondition (LM-cut's precondition choice function),
@@ -486,11 +531,16 @@ impl Exploration {
         self.fact_cost.resize(task.facts, INFINITE);
         self.supporter.clear();
         self.supporter.resize(task.facts, u32::MAX);
-        self.op_pre_cost.clear();
-        self.op_pre_cost.resize(task.ops.len(), 0);
-        self.unsatisfied.clear();
-        self.unsatisfied
-            .extend((0..task.ops.len()).map(|o| task.pre_of(o).len() as u32));
+        if self.ops_at_start.len() != task.ops.len() {
+            self.ops_at_start = (0..task.ops.len())
+                .map(|o| OpProgress {
+                    pre_cost: 0,
+                    unsatisfied: task.pre_of(o).len() as u32,
+                })
+                .collect();
+        }
+        self.ops.clear();
+        self.ops.extend_from_slice(&self.ops_at_start);
         self.heap.clear();
         // The state's facts cost 0 and come first in Dijkstra order anyway: settle them
         // straight from a list (there are hundreds, counting complements) instead of the heap.
@@ -504,7 +554,7 @@ impl Exploration {
             self.settle(task, f, 0, costs, combine);
         }
         self.initial = initial;
-        while let Some(Reverse((c, f))) = self.heap.pop() {
+        while let Some((c, f)) = self.heap.pop() {
             if c > self.fact_cost[f as usize] {
                 continue;
             }
@@ -522,13 +572,14 @@ impl Exploration {
         self.work += task.consumers_of(f as usize).len() as u64;
         for &o in task.consumers_of(f as usize) {
             let o = o as usize;
-            self.op_pre_cost[o] = match combine {
-                Combine::Max => self.op_pre_cost[o].max(c),
-                Combine::Sum => self.op_pre_cost[o].saturating_add(c),
+            let op = &mut self.ops[o];
+            op.pre_cost = match combine {
+                Combine::Max => op.pre_cost.max(c),
+                Combine::Sum => op.pre_cost.saturating_add(c),
             };
-            self.unsatisfied[o] -= 1;
-            if self.unsatisfied[o] == 0 {
-                let v = self.op_pre_cost[o].saturating_add(costs[o]);
+            op.unsatisfied -= 1;
+            if op.unsatisfied == 0 {
+                let v = op.pre_cost.saturating_add(costs[o]);
                 self.relax_effects(task, o, v);
             }
         }
@@ -546,11 +597,11 @@ impl Exploration {
     ) -> u64 {
         self.heap.clear();
         for &o in changed {
-            let v = self.op_pre_cost[o].saturating_add(costs[o]);
+            let v = self.ops[o].pre_cost.saturating_add(costs[o]);
             self.relax_effects(task, o, v);
         }
         let mut chosen = std::mem::take(&mut self.scratch);
-        while let Some(Reverse((c, f))) = self.heap.pop() {
+        while let Some((c, f)) = self.heap.pop() {
             if c > self.fact_cost[f as usize] {
                 continue;
             }
@@ -567,8 +618,8 @@ impl Exploration {
                     .max_by_key(|&(_, c)| c)
                     .expect("non-empty pre");
                 pcf.set(o, p);
-                if new_max < self.op_pre_cost[o] {
-                    self.op_pre_cost[o] = new_max;
+                if new_max < self.ops[o].pre_cost {
+                    self.ops[o].pre_cost = new_max;
                     let v = new_max.saturating_add(costs[o]);
                     self.relax_effects(task, o, v);
                 }
@@ -584,14 +635,19 @@ impl Exploration {
             if v < self.fact_cost[a as usize] {
                 self.fact_cost[a as usize] = v;
                 self.supporter[a as usize] = o as u32;
-                self.heap.push(Reverse((v, a)));
+                self.heap.push(v, a);
             }
         }
     }
 
     /// Whether operator `o` became applicable in the last run.
     pub fn reached(&self, o: usize) -> bool {
-        self.unsatisfied[o] == 0
+        self.ops[o].unsatisfied == 0
+    }
+
+    /// Operator `o`'s combined precondition cost in the last run.
+    pub fn op_pre_cost(&self, o: usize) -> u64 {
+        self.ops[o].pre_cost
     }
 }
 
@@ -619,7 +675,7 @@ fn relevant(pre: &Rows, add: &Rows, facts: usize, goal_fact: u32) -> Vec<bool> {
 
 #[cfg(test)]
 mod tests {
-    use super::RelaxedTask;
+    use super::{CostQueue, RelaxedTask};
     use crate::ground::GroundTask;
     use crate::pddl::{parse_domain, parse_problem};
     use crate::world::EnvPlanner;
@@ -687,5 +743,45 @@ mod tests {
         let relaxed = RelaxedTask::with_operators(&task, &goal, &all);
         assert_eq!(relaxed, RelaxedTask::build(&task, &goal, &all));
         assert_eq!(relaxed.complements.len(), 1);
+    }
+
+    /// Packed and large costs come out in (cost, fact) order, as one binary heap's would,
+    /// when pushes never go below the cost last popped (as in the propagations).
+    #[test]
+    fn cost_queue_pops_in_cost_then_fact_order() {
+        let mut q = CostQueue::default();
+        let big = 1u64 << 32;
+        for (c, f) in [
+            (5, 9),
+            (big + 1, 0),
+            (5, 2),
+            (0, 7),
+            (big, 3),
+            (u64::MAX - 1, 1),
+        ] {
+            q.push(c, f);
+        }
+        let mut out = vec![q.pop().unwrap()];
+        q.push(3, 4);
+        q.push(big, 1);
+        while let Some(x) = q.pop() {
+            out.push(x);
+        }
+        assert_eq!(
+            out,
+            [
+                (0, 7),
+                (3, 4),
+                (5, 2),
+                (5, 9),
+                (big, 1),
+                (big, 3),
+                (big + 1, 0),
+                (u64::MAX - 1, 1)
+            ]
+        );
+        q.push(1, 1);
+        q.clear();
+        assert_eq!(q.pop(), None);
     }
 }
