@@ -84,7 +84,9 @@ def ours(p, limit, runs):
         if rc not in (0, 10, 20, 21):
             return {"status": f"error {rc}: {err.strip()[:80]}"}
         result = json.loads(out)
-        times.append((wall, result["stats"]["search_ms"], result["stats"]["ground_ms"]))
+        # Grounding and the operator index: per-environment work a sweep does once.
+        stats = result["stats"]
+        times.append((wall, stats["search_ms"], stats["ground_ms"] + stats.get("index_ms", 0.0)))
     wall = statistics.median(t[0] for t in times)
     return {"status": result["outcome"], "cost": result.get("cost"), "wall": wall,
             "search_ms": statistics.median(t[1] for t in times),

@@ -74,6 +74,10 @@ fn export_plan_validate_round_trip() {
             serde_json::from_str(&ok(["plan", &s(&d), &s(&p), "--json"])).unwrap();
         assert_eq!(optimal["optimal"], true);
         assert_eq!(optimal["cost"].as_u64().unwrap(), cost);
+        // Grounding and the shared operator index are timed apart from the search.
+        for key in ["parse_ms", "ground_ms", "index_ms", "search_ms"] {
+            assert!(optimal["stats"][key].as_f64().unwrap() >= 0.0, "{key}");
+        }
     }
 }
 

@@ -52,6 +52,9 @@ pub fn plan(a: PlanArgs) -> Outcome {
         .goal(&problem.goal)
         .map_err(|e| bad_task(&a.problem, e))?;
     let grounded = started.elapsed() - parsed;
+    // Per-environment work, like grounding: a sweep does it once for all its searches.
+    task.build_index();
+    let indexed = started.elapsed() - parsed - grounded;
     let config = SearchConfig {
         kind: match a.search {
             SearchArg::Astar => SearchKind::Astar,
@@ -89,6 +92,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         "expanded": stats.expanded, "generated": stats.generated, "evaluated": stats.evaluated,
         "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": stats.micros as f64 / 1000.0,
         "parse_ms": parsed.as_secs_f64() * 1000.0, "ground_ms": grounded.as_secs_f64() * 1000.0,
+        "index_ms": indexed.as_secs_f64() * 1000.0,
         "operators": task.operators.len(), "atoms": task.atoms.len(),
         "pruned_operators": stats.pruned_operators, "heuristic_work": stats.heuristic_work,
     });

@@ -277,6 +277,14 @@ impl GroundTask {
         id
     }
 
+    /// Builds the operator indices that every search of this task shares (operators by
+    /// atom, the relaxation and the successor generator over all operators) now, rather
+    /// than in the first search: per-environment work like grounding, for callers that time
+    /// the two apart. Interning a new atom afterwards drops them again.
+    pub fn build_index(&self) {
+        self.index();
+    }
+
     /// The indices over this task's operators that every search reads (see [`TaskIndex`]).
     pub(crate) fn index(&self) -> &TaskIndex {
         self.index.get_or_init(|| TaskIndex::new(self))
