@@ -10,6 +10,7 @@
 pub mod error;
 pub mod features;
 pub mod native;
+pub mod packed;
 pub mod spec;
 pub mod vocab;
 

@@ -6,6 +6,7 @@
 //! shift, and each layer's query/key/value/skip weights are fused into one matrix, so a
 //! forward pass is one matrix product per layer plus the per-edge attention.
 use crate::features::{EncodedGraph, Encoder, GraphBatch};
+use crate::packed::{general_multiply_add, PackedMatrix};
 use crate::spec::{ModelSpec, VOCABULARY_TENSOR, WEIGHTS_FILE};
 use crate::vocab::f32_values;
 use crate::GnnError;
@@ -18,11 +19,10 @@ use std::path::{Path, PathBuf};
 /// One conv layer, arranged for `X · W`.
 #[derive(Debug, Clone)]
 struct Layer {
-    input: usize,
     out: usize,
     /// `input × 4·out`, blocks query | key | value | skip (layer 0: the rows after the
-    /// embedding only).
-    weights: Vec<f32>,
+    /// embedding only), packed for the product with the node rows.
+    weights: PackedMatrix,
     /// `4·out` biases (layer 0: folded into `word_projections`).
     bias: Vec<f32>,
     /// The edge attribute's projection (shared by key and value), `out`.
@@ -96,33 +96,6 @@ impl WeightFile {
     }
 }
 
-fn matmul_into(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    debug_assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
-    if m == 0 || n == 0 || k == 0 {
-        return;
-    }
-    // SAFETY: the slices hold at least m·k, k·n and m·n values, row-major (asserted above in
-    // debug builds; every caller sizes them from the same m, k, n).
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            k as isize,
-            1,
-            b.as_ptr(),
-            n as isize,
-            1,
-            1.0,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
-    }
-}
-
 impl Estimator {
     /// Loads `DIR/model.json` and `DIR/model.safetensors`; errors name the file and the
     /// mismatch.
@@ -186,7 +159,7 @@ impl Estimator {
             if l == 0 {
                 // Project every word once: rows 0..emb of the fused matrix.
                 word_projections = bias.repeat(vocab);
-                matmul_into(
+                general_multiply_add(
                     vocab,
                     emb,
                     4 * out,
@@ -196,10 +169,10 @@ impl Estimator {
                 );
                 fused.drain(..emb * 4 * out);
             }
+            let input = if l == 0 { input - emb } else { input };
             layers.push(Layer {
-                input: if l == 0 { input - emb } else { input },
                 out,
-                weights: fused,
+                weights: PackedMatrix::new(input, 4 * out, fused),
                 bias,
                 edge,
                 scale,
@@ -320,12 +293,12 @@ impl Estimator {
                     let row = name as usize * w4;
                     p[i * w4..(i + 1) * w4].copy_from_slice(&self.word_projections[row..row + w4]);
                 }
-                matmul_into(n, layer.input, w4, &batch.rest, &layer.weights, &mut p);
+                layer.weights.multiply_add(n, &batch.rest, &mut p);
             } else {
                 for row in p.chunks_exact_mut(w4) {
                     row.copy_from_slice(&layer.bias);
                 }
-                matmul_into(n, layer.input, w4, &x, &layer.weights, &mut p);
+                layer.weights.multiply_add(n, &x, &mut p);
             }
             let inv_sqrt = 1.0 / (o as f32).sqrt();
             let mut next = vec![0f32; n * o];
