@@ -28,7 +28,7 @@ impl PackedMatrix {
     pub fn new(k: usize, n: usize, values: Vec<f32>) -> Self {
         assert_eq!(values.len(), k * n, "a {k} × {n} matrix");
         let mut panels = Vec::new();
-        if n % PANEL == 0 {
+        if n.is_multiple_of(PANEL) {
             panels.reserve(k * n);
             for p in 0..n / PANEL {
                 for row in 0..k {
