@@ -42,6 +42,11 @@ pub struct PlannerSummary {
     pub timeout_s: f64,
     /// Lazy evaluation.
     pub lazy: bool,
+    /// Expansions each anticipatory candidate gets (a budget, not time: the same on any
+    /// machine).
+    pub candidate_expansions: u64,
+    /// Expansions a whole preparation goal gets before it goes one object at a time.
+    pub whole_goal_expansions: u64,
 }
 
 /// `summary.json`.
@@ -213,6 +218,8 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 heuristic: format!("{:?}", c.heuristic),
                 timeout_s: o.timeout_s,
                 lazy: c.lazy,
+                candidate_expansions: o.sequence.anticipatory.candidate_expansions,
+                whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
             }
         },
         learned_share_of_oracle_reduction_pct: share,
