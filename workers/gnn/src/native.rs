@@ -339,9 +339,13 @@ impl Estimator {
                     }
                 }
                 let skip = &p[i * w4 + 3 * o..(i + 1) * w4];
-                for c in 0..o {
-                    let y = (out[c] + skip[c]) * layer.scale[c] + layer.shift[c];
-                    out[c] = if y >= 0.0 { y } else { y * self.negative_slope };
+                // Zipped slices, not indices: without bounds checks the loop vectorises.
+                let slope = self.negative_slope;
+                for (((out, skip), scale), shift) in
+                    out.iter_mut().zip(skip).zip(&layer.scale).zip(&layer.shift)
+                {
+                    let y = (*out + skip) * scale + shift;
+                    *out = if y >= 0.0 { y } else { y * slope };
                 }
             }
             x = next;
