@@ -96,6 +96,25 @@ impl WeightFile {
     }
 }
 
+/// The dot product in eight interleaved partial sums (a sum in strict order cannot be
+/// vectorised; the attention's scores were a sixth of inference time that way).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut lanes = [0f32; 8];
+    let (a8, b8) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = a8
+        .remainder()
+        .iter()
+        .zip(b8.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in a8.zip(b8) {
+        for l in 0..8 {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
+}
+
 impl Estimator {
     /// Loads `DIR/model.json` and `DIR/model.safetensors`; errors name the file and the
     /// mismatch.
@@ -307,15 +326,13 @@ impl Estimator {
                 let edges = &order[start[i]..start[i + 1]];
                 let out = &mut next[i * o..(i + 1) * o];
                 if !edges.is_empty() {
-                    let q_edge: f32 = q.iter().zip(&layer.edge).map(|(a, b)| a * b).sum();
+                    let q_edge = dot(q, &layer.edge);
                     scores.clear();
                     let mut max = f32::NEG_INFINITY;
                     for &e in edges {
                         let j = batch.sources[e] as usize;
                         let k = &p[j * w4 + o..j * w4 + 2 * o];
-                        let s = (q.iter().zip(k).map(|(a, b)| a * b).sum::<f32>()
-                            + batch.edge_attr[e] * q_edge)
-                            * inv_sqrt;
+                        let s = (dot(q, k) + batch.edge_attr[e] * q_edge) * inv_sqrt;
                         max = max.max(s);
                         scores.push(s);
                     }
@@ -368,5 +385,25 @@ impl Estimator {
                 row.iter().zip(&self.head).map(|(a, b)| a * b).sum::<f32>() + self.head_bias
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dot;
+
+    /// The interleaved dot product agrees with the plain sum on every length around the
+    /// eight lanes (remainders included).
+    #[test]
+    fn dot_matches_the_plain_sum() {
+        for len in 0..40 {
+            let a: Vec<f32> = (0..len).map(|i| (i as f32 * 0.37).sin()).collect();
+            let b: Vec<f32> = (0..len).map(|i| (i as f32 * 0.11).cos()).collect();
+            let plain: f32 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!(
+                (dot(&a, &b) - plain).abs() <= 1e-5 * (1.0 + plain.abs()),
+                "{len}"
+            );
+        }
     }
 }
