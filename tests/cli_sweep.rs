@@ -181,7 +181,9 @@ fn one_or_two_workers_give_the_same_files_and_pyarrow_and_mcap_read_them() {
 #[test]
 fn killed_workers_are_restarted_and_their_jobs_redone() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = config(dir.path(), "sweep.toml", 3, 4, 1, 5);
+    // 64 one-state jobs: about 3 s undisturbed (dev build), long enough for several kills
+    // (12 jobs took under 1 s once the planner shared its index across searches).
+    let cfg = config(dir.path(), "sweep.toml", 8, 8, 1, 5);
     let calm = dir.path().join("calm");
     sweep_ok(&cfg, &calm, &["--workers", "2"]);
 
