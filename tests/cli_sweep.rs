@@ -221,7 +221,9 @@ fn killed_workers_are_restarted_and_their_jobs_redone() {
 #[test]
 fn a_killed_coordinator_resumes_to_the_same_records() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = config(dir.path(), "sweep.toml", 3, 4, 3, 2);
+    // 24 records in 8 jobs, a shard every 2: the kill after the first shard lands well
+    // before the end.
+    let cfg = config(dir.path(), "sweep.toml", 4, 6, 3, 2);
     let calm = dir.path().join("calm");
     sweep_ok(&cfg, &calm, &[]);
 
