@@ -306,16 +306,18 @@ impl Estimator {
         for (l, layer) in self.layers.iter().enumerate() {
             let o = layer.out;
             let w4 = 4 * o;
-            let mut p = vec![0f32; n * w4];
+            // Each row starts as its word's projections (layer 0) or the biases, written once
+            // (not zeroed first: a house's first layer is 700 KB).
+            let mut p: Vec<f32> = Vec::with_capacity(n * w4);
             if l == 0 {
-                for (i, &name) in batch.names.iter().enumerate() {
+                for &name in &batch.names {
                     let row = name as usize * w4;
-                    p[i * w4..(i + 1) * w4].copy_from_slice(&self.word_projections[row..row + w4]);
+                    p.extend_from_slice(&self.word_projections[row..row + w4]);
                 }
                 layer.weights.multiply_add(n, &batch.rest, &mut p);
             } else {
-                for row in p.chunks_exact_mut(w4) {
-                    row.copy_from_slice(&layer.bias);
+                for _ in 0..n {
+                    p.extend_from_slice(&layer.bias);
                 }
                 layer.weights.multiply_add(n, &x, &mut p);
             }
