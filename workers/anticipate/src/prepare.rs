@@ -7,6 +7,7 @@ use crate::planning::{Plan, PlanError, Planning};
 use foresight_schema::{Atom, Environment, Goal, Location, ObjectLocation, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
 
 /// Knobs of the annealing (defaults as reference.md).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -48,6 +49,9 @@ pub struct Preparation {
     pub plan: Plan,
     /// Proposals accepted.
     pub accepted: usize,
+    /// Proposals scored by the estimator (the rest were full containers or states scored
+    /// before in this annealing run).
+    pub estimated: usize,
     /// Whether the plan reaches every placement of the target (else a prefix of them: the
     /// planner could not finish the rest within its limits).
     pub complete: bool,
@@ -178,6 +182,10 @@ pub fn prepare(
     let (mut best, mut best_energy) = (state.clone(), start_estimate);
     let mut temperature = settings.initial_temperature;
     let mut accepted = 0;
+    // Once the temperature is low, the annealing mostly proposes moves it rejected before
+    // from the same state; the estimator is deterministic, so a state is scored once.
+    let mut scored: HashMap<State, f64> = HashMap::new();
+    scored.insert(state.clone(), start_estimate);
     for _ in 0..settings.steps {
         if movable.is_empty() {
             break;
@@ -187,7 +195,14 @@ pub fn prepare(
         let c = allowed[rng.random_range(0..allowed.len())];
         let draw: f64 = rng.random();
         if let Some(next) = moved(&env, &current, o, c) {
-            let e = estimator.estimate(planning, std::slice::from_ref(&next))?[0];
+            let e = match scored.get(&next) {
+                Some(&e) => e,
+                None => {
+                    let e = estimator.estimate(planning, std::slice::from_ref(&next))?[0];
+                    scored.insert(next.clone(), e);
+                    e
+                }
+            };
             let delta = e - energy;
             if delta < 0.0 || draw < (-delta / temperature).exp() {
                 current = next;
@@ -208,6 +223,7 @@ pub fn prepare(
         target_estimate: best_energy,
         plan,
         accepted,
+        estimated: scored.len() - 1,
         complete,
     })
 }

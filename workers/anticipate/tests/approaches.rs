@@ -130,6 +130,56 @@ fn preparation_lowers_the_estimate_and_reaches_its_placements() {
     prep.target.validate(&p.env).unwrap();
 }
 
+/// Records every state it is asked to score (then scores it like [`AwayFromHome`]).
+#[derive(Default)]
+struct Recording {
+    seen: Vec<State>,
+}
+
+impl CostEstimator for Recording {
+    fn name(&self) -> &str {
+        "recording"
+    }
+    fn estimate(&mut self, p: &mut Planning, states: &[State]) -> Result<Vec<f64>, PlanError> {
+        self.seen.extend_from_slice(states);
+        AwayFromHome.estimate(p, states)
+    }
+}
+
+/// Annealing scores each distinct state once: the late, cold steps mostly re-propose moves
+/// rejected before, and those reuse the first estimate (the same preparation as scoring
+/// them again, since the estimator is deterministic).
+#[test]
+fn preparation_scores_each_state_once() {
+    let mut p = planning(11);
+    let state = states::random_state(&p.env, 4).unwrap();
+    let settings = PrepareSettings {
+        steps: 3000,
+        ..Default::default()
+    };
+    let mut recording = Recording::default();
+    let prep = prepare(&mut p, &mut recording, &state, &settings).unwrap();
+    let distinct: std::collections::HashSet<&State> = recording.seen.iter().collect();
+    assert_eq!(
+        distinct.len(),
+        recording.seen.len(),
+        "a state was scored twice"
+    );
+    assert_eq!(recording.seen.len(), prep.estimated + 1);
+    assert!(
+        prep.estimated < settings.steps / 2,
+        "{} of {} proposals scored",
+        prep.estimated,
+        settings.steps
+    );
+    // The same annealing with a fresh estimator gives the same preparation.
+    let again = prepare(&mut p, &mut AwayFromHome, &state, &settings).unwrap();
+    assert_eq!(
+        (again.target, again.accepted, again.plan.ops),
+        (prep.target, prep.accepted, prep.plan.ops)
+    );
+}
+
 /// When the whole placement goal is beyond the planner's limits, preparation places one
 /// object at a time and still reaches every placement.
 #[test]
