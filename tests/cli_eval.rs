@@ -124,7 +124,7 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
     assert_eq!(summary["planner"]["lazy"], false);
     assert_eq!(summary["planner"]["timeout_s"], 10.0);
     assert_eq!(summary["planner"]["candidate_expansions"], 2000);
-    assert_eq!(summary["planner"]["whole_goal_expansions"], 2000);
+    assert_eq!(summary["planner"]["whole_goal_expansions"], 1000);
     // The paired interval (2 environments: Student's t with 1 degree of freedom) holds the
     // reduction it is about.
     let o = &summary["approaches"]["oracle-anticipatory"];

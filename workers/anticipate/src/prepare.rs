@@ -60,10 +60,12 @@ pub struct Preparation {
 /// Expansions the whole placement conjunction gets before [`plan_to_placements`] goes one
 /// object at a time (a home with forty objects to rearrange under capacities can take the
 /// whole planner limit and more as one goal). Expansions, not time, so that the prepared
-/// plan is the same on any machine. Measured (docs/BENCHMARKS.md): restaurant preparations
-/// needed at most 276 expansions as one goal; in ProcTHOR houses the whole goal failed every
-/// time, and the one-object steps took 5-7 expansions each.
-pub const WHOLE_GOAL_EXPANSIONS: u64 = 2_000;
+/// plan is the same on any machine. Measured (docs/BENCHMARKS.md, `examples/prep_plans.rs`):
+/// restaurant preparations needed 0-152 expansions as one goal (80 of 80 solved); in
+/// ProcTHOR houses one goal of 17 or more placements failed within 2,000 expansions every
+/// time (about 1.5 s each, half of a home preparation) while one object at a time took
+/// 0.05-0.4 s, and the one goals that were solved needed 5-1,384 expansions.
+pub const WHOLE_GOAL_EXPANSIONS: u64 = 1_000;
 
 /// The placement atoms of `target` that `state` does not have yet, in object order.
 fn changed_placements(env: &Environment, state: &State, target: &State) -> Vec<Goal> {
@@ -96,6 +98,18 @@ pub fn plan_to_placements(
         Err(PlanError::Limit { .. }) => {}
         Err(e) => return Err(e),
     }
+    plan_one_object_at_a_time(planning, state, target)
+}
+
+/// Plans from `state` to `target`'s placements one more object at a time (each step keeps the
+/// objects placed so far, with the hand free), stopping at the first step the planner cannot
+/// finish. Returns the plan and whether it reaches every placement.
+pub fn plan_one_object_at_a_time(
+    planning: &mut Planning,
+    state: &State,
+    target: &State,
+) -> Result<(Plan, bool), PlanError> {
+    let env = planning.env.clone();
     let changed = changed_placements(&env, state, target);
     let mut plan = Plan {
         ops: Vec::new(),
