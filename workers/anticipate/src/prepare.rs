@@ -64,7 +64,7 @@ pub struct Preparation {
 /// restaurant preparations needed 0-152 expansions as one goal (80 of 80 solved); in
 /// ProcTHOR houses one goal of 17 or more placements failed within 2,000 expansions every
 /// time (about 1.5 s each, half of a home preparation) while one object at a time took
-/// 0.05-0.4 s, and the one goals that were solved needed 5-1,384 expansions.
+/// 0.03-0.5 s; the one goals that were solved needed 5-1,384 expansions.
 pub const WHOLE_GOAL_EXPANSIONS: u64 = 1_000;
 
 /// The placement atoms of `target` that `state` does not have yet, in object order.
