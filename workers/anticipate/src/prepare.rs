@@ -91,8 +91,7 @@ pub fn plan_to_placements(
     state: &State,
     target: &State,
 ) -> Result<(Plan, bool), PlanError> {
-    let env = planning.env.clone();
-    let goal = placement_goal(&env, target);
+    let goal = placement_goal(&planning.env, target);
     match planning.plan_goal_within(state, &goal, "prepare", WHOLE_GOAL_EXPANSIONS) {
         Ok(plan) => return Ok((plan, true)),
         Err(PlanError::Limit { .. }) => {}
@@ -109,8 +108,7 @@ pub fn plan_one_object_at_a_time(
     state: &State,
     target: &State,
 ) -> Result<(Plan, bool), PlanError> {
-    let env = planning.env.clone();
-    let changed = changed_placements(&env, state, target);
+    let changed = changed_placements(&planning.env, state, target);
     let mut plan = Plan {
         ops: Vec::new(),
         cost: 0,
