@@ -2,10 +2,12 @@
 //! come back with their end state as a world [`State`].
 use foresight_planner::ground::GoalSpec;
 use foresight_planner::search::{
-    optimal_portfolio, satisficing, satisficing_falling_back_after, Outcome, SearchConfig,
+    optimal_portfolio, satisficing_falling_back_after, Outcome, SearchConfig,
+    FF_FALLBACK_EXPANSIONS,
 };
 use foresight_planner::world::EnvPlanner;
 use foresight_schema::{Environment, Goal, Location, State};
+use std::borrow::Cow;
 
 /// Why a plan could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -147,24 +149,25 @@ impl Planning {
     ) -> Result<Plan, PlanError> {
         let init = self.planner.search_state(&self.env, state);
         let task = &self.planner.task;
-        let (outcome, stats) = match expansions {
-            None if self.portfolio => optimal_portfolio(task, &init, goal, &self.config),
-            None => satisficing(task, &init, goal, &self.config),
+        // A budget tightens the expansion limit and gives FF half of it (else FF's usual share).
+        let (config, ff_expansions) = match expansions {
+            None => (Cow::Borrowed(&self.config), FF_FALLBACK_EXPANSIONS),
             Some(budget) => {
+                let limit = self
+                    .config
+                    .expansion_limit
+                    .map_or(budget, |l| l.min(budget));
                 let config = SearchConfig {
-                    expansion_limit: Some(
-                        self.config
-                            .expansion_limit
-                            .map_or(budget, |l| l.min(budget)),
-                    ),
+                    expansion_limit: Some(limit),
                     ..self.config.clone()
                 };
-                if self.portfolio {
-                    optimal_portfolio(task, &init, goal, &config)
-                } else {
-                    satisficing_falling_back_after(task, &init, goal, &config, budget / 2)
-                }
+                (Cow::Owned(config), budget / 2)
             }
+        };
+        let (outcome, stats) = if self.portfolio {
+            optimal_portfolio(task, &init, goal, &config)
+        } else {
+            satisficing_falling_back_after(task, &init, goal, &config, ff_expansions)
         };
         match outcome {
             Outcome::Solved { plan, cost } => {
