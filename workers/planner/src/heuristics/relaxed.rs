@@ -44,6 +44,9 @@ pub struct RelaxedTask {
     pre: Rows,
     add: Rows,
     consumers: Rows,
+    /// Every operator's progress before a propagation (cost 0, every precondition
+    /// unsatisfied): a propagation starts by copying it.
+    progress_at_start: Vec<OpProgress>,
 }
 
 impl RelaxedTask {
@@ -198,6 +201,7 @@ impl RelaxedTask {
             complements: base.complements.clone(),
             true_fact,
             goal_fact,
+            progress_at_start: progress_at_start(&pre),
             pre,
             add,
             consumers,
@@ -256,6 +260,7 @@ impl RelaxedTask {
             complements,
             true_fact,
             goal_fact,
+            progress_at_start: progress_at_start(&kept_pre),
             pre: kept_pre,
             add: kept_add,
             consumers,
@@ -399,8 +404,6 @@ pub struct Exploration {
     /// Per operator: combined precondition cost and preconditions not yet reached, side by
     /// side (a consumer visit, the hottest step, then touches one cache line, not two).
     ops: Vec<OpProgress>,
-    /// `ops` before a run (cost 0, every precondition unsatisfied), copied in at its start.
-    ops_at_start: Vec<OpProgress>,
     heap: CostQueue,
     initial: Vec<u32>,
     scratch: Vec<u32>,
@@ -446,10 +449,20 @@ impl CostQueue {
 }
 
 /// An operator's progress in a propagation.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 struct OpProgress {
     pre_cost: u64,
     unsatisfied: u32,
+}
+
+/// Each operator's progress before a propagation, for operators with preconditions `pre`.
+fn progress_at_start(pre: &Rows) -> Vec<OpProgress> {
+    (0..pre.len())
+        .map(|o| OpProgress {
+            pre_cost: 0,
+            unsatisfied: pre.get(o).len() as u32,
+        })
+        .collect()
 }
 
 /// Each reached operator's costliest precondition (LM-cut's precondition choice function),
@@ -531,16 +544,8 @@ impl Exploration {
         self.fact_cost.resize(task.facts, INFINITE);
         self.supporter.clear();
         self.supporter.resize(task.facts, u32::MAX);
-        if self.ops_at_start.len() != task.ops.len() {
-            self.ops_at_start = (0..task.ops.len())
-                .map(|o| OpProgress {
-                    pre_cost: 0,
-                    unsatisfied: task.pre_of(o).len() as u32,
-                })
-                .collect();
-        }
         self.ops.clear();
-        self.ops.extend_from_slice(&self.ops_at_start);
+        self.ops.extend_from_slice(&task.progress_at_start);
         self.heap.clear();
         // The state's facts cost 0 and come first in Dijkstra order anyway: settle them
         // straight from a list (there are hundreds, counting complements) instead of the heap.
