@@ -138,7 +138,7 @@ pub fn search_with_work_limit(
     };
     stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
     let relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
-    let mut h: Box<dyn Heuristic> = config.heuristic.build(relaxed);
+    let mut h: Box<dyn Heuristic> = config.heuristic.build_projecting(relaxed, task);
     // Every operator kept (homes): the task's shared generator; otherwise one for the rest.
     let own_successors;
     let successors = if pruning.kept.len() == task.operators.len() {

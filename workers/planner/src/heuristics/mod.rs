@@ -6,7 +6,7 @@ pub mod hmax;
 pub mod lmcut;
 pub mod relaxed;
 
-use crate::ground::State;
+use crate::ground::{GroundTask, State};
 
 /// A heuristic's verdict on a state.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -46,6 +46,35 @@ pub enum HeuristicKind {
 impl HeuristicKind {
     /// Builds the heuristic for a relaxed task.
     pub fn build(self, task: relaxed::RelaxedTask) -> Box<dyn Heuristic> {
+        self.build_for(task, None)
+    }
+
+    /// Builds the heuristic for a relaxed task of `ground`, with hmax and LM-cut on its
+    /// parameter projection ([`relaxed::RelaxedTask::factored`]: exact for hmax, admissible
+    /// for LM-cut, and far fewer operators): LM-cut from the start (it only runs in searches
+    /// that take a while), hmax once a search has lasted long enough to pay for it.
+    pub fn build_projecting(
+        self,
+        task: relaxed::RelaxedTask,
+        ground: &GroundTask,
+    ) -> Box<dyn Heuristic + '_> {
+        self.build_for(task, Some(ground))
+    }
+
+    fn build_for(
+        self,
+        task: relaxed::RelaxedTask,
+        ground: Option<&GroundTask>,
+    ) -> Box<dyn Heuristic + '_> {
+        match (self, ground) {
+            (HeuristicKind::Hmax, Some(g)) => {
+                return Box::new(hmax::Propagation::hmax_projecting(task, g))
+            }
+            (HeuristicKind::Lmcut, Some(g)) => {
+                return Box::new(lmcut::LmCut::new(task.factored(g)))
+            }
+            _ => {}
+        }
         match self {
             HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task)),
             HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task)),

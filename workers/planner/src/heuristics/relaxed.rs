@@ -8,6 +8,8 @@ use crate::rows::Rows;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+mod factor;
+
 /// Cost of an unreached fact.
 pub const INFINITE: u64 = u64::MAX;
 

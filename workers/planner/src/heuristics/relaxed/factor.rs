@@ -1,0 +1,397 @@
+//! Parameter projection: an exact compaction of a relaxed task for the max-based heuristics.
+//!
+//! An operator parameter that none of the operator's relaxed effects mentions only has to be
+//! bound to *some* object: `pour ?i ?j ?c ?x` adds `filled ?j ?x` and `empty ?i`, so its
+//! location `?c` matters only through `robot-at ?c` and `at ?j ?c`. The operators that differ
+//! only in such a parameter (same schema, same other arguments, same cost, same other
+//! preconditions and effects) become one operator whose precondition is a new fact
+//! Q = ∃c (robot-at c ∧ at j c), reached by one zero-cost operator per object. Pouring in a
+//! 31-location restaurant drops from 30,360 operators to about 1,700.
+//!
+//! Every relaxed plan of either task maps to one of the other at the same cost (an original
+//! operator is its projection plus one zero-cost operator reaching Q; a projection with Q's
+//! operator for object c is the original for c), so h⁺ is unchanged and hmax is exactly the
+//! same (`min_c max(a_c, b) = max(min_c a_c, b)`); LM-cut on the compacted task stays
+//! admissible. hadd and FF would count Q's preconditions differently, and FF's preferred
+//! operators need the original operators, so only hmax and LM-cut use it.
+use super::{progress_at_start, RelaxedOp, RelaxedTask};
+use crate::ground::GroundTask;
+use crate::rows::Rows;
+use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Stands for a projected argument, and for "no schema" (goal and Q operators).
+const NONE: u32 = u32::MAX;
+
+/// A fast hash for the grouping keys (vectors of small integers): multiply-rotate over
+/// words; SipHash was half of the projection's time.
+#[derive(Default)]
+struct WordHasher(u64);
+
+impl Hasher for WordHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<WordHasher>>;
+
+/// An operator while projecting: schema, arguments (`NONE` once projected), cost, sorted
+/// preconditions and effects.
+#[derive(Debug, Clone)]
+struct Op {
+    action: u32,
+    args: Vec<u32>,
+    cost: u64,
+    pre: Vec<u32>,
+    add: Vec<u32>,
+    original: Option<u32>,
+}
+
+/// What makes operators one after projecting an argument position: schema, remaining
+/// arguments, cost, the preconditions and effects not mentioning the projected object, and
+/// the shape of those that do (the projected object replaced by `NONE`).
+type GroupKey = (u32, Vec<u32>, u64, Vec<u32>, Vec<u32>, Shape);
+
+/// Preconditions mentioning a projected object, as (predicate, arguments with the object
+/// replaced by `NONE`), sorted.
+type Shape = Vec<(u32, Vec<u32>)>;
+
+impl RelaxedTask {
+    /// This task with every parameter that no effect mentions projected (module comment);
+    /// the same hmax values and relaxed plan costs, usually far fewer operators.
+    pub fn factored(&self, task: &GroundTask) -> RelaxedTask {
+        let atoms = self.atoms;
+        let first_complement = atoms + 2;
+        let mut predicates: HashMap<&str, u32> = HashMap::new();
+        // Predicate of each fact (complements flagged by the top bit) and its arguments;
+        // the always-true, goal and Q facts have none.
+        let mut fact_predicate = Vec::with_capacity(self.facts);
+        let mut fact_args: Vec<&[u32]> = Vec::with_capacity(self.facts);
+        for f in 0..self.facts {
+            let (atom, flag) = if f < atoms {
+                (Some(f), 0)
+            } else if f >= first_complement {
+                (
+                    Some(self.complements[f - first_complement].0 as usize),
+                    1 << 31,
+                )
+            } else {
+                (None, 0)
+            };
+            match atom {
+                Some(a) => {
+                    let (name, args) = &task.atoms[a];
+                    let next = predicates.len() as u32;
+                    fact_predicate.push(*predicates.entry(name.as_str()).or_insert(next) | flag);
+                    fact_args.push(args.as_slice());
+                }
+                None => {
+                    fact_predicate.push(NONE);
+                    fact_args.push(&[]);
+                }
+            }
+        }
+        let mut actions: HashMap<&str, u32> = HashMap::new();
+        let mut ops: Vec<Op> = (0..self.ops.len())
+            .map(|o| {
+                let (action, args) = match self.ops[o].original {
+                    Some(i) => {
+                        let op = &task.operators[i as usize];
+                        let next = actions.len() as u32;
+                        let id = *actions.entry(op.action.as_str()).or_insert(next);
+                        (id, op.args.clone())
+                    }
+                    None => (NONE, Vec::new()),
+                };
+                let mut pre = self.pre_of(o).to_vec();
+                let mut add = self.adds_of(o).to_vec();
+                pre.sort_unstable();
+                add.sort_unstable();
+                Op {
+                    action,
+                    args,
+                    cost: self.ops[o].cost,
+                    pre,
+                    add,
+                    original: self.ops[o].original,
+                }
+            })
+            .collect();
+        let arity = ops.iter().map(|o| o.args.len()).max().unwrap_or(0);
+        // Q facts, by the preconditions they stand for (`NONE` for the projected object) and the
+        // objects they range over.
+        let mut q_facts: FastMap<(Shape, Vec<u32>), u32> = FastMap::default();
+        let mut q_reached_by: HashSet<(u32, u32), BuildHasherDefault<WordHasher>> =
+            HashSet::default();
+        let mut facts = self.facts;
+        let mut q_ops: Vec<Op> = Vec::new();
+        for k in 0..arity {
+            let mut groups: FastMap<GroupKey, usize> = FastMap::default();
+            // Per group: its Q shape and members (operator, projected object).
+            let mut members: Vec<(Shape, Vec<(usize, u32)>)> = Vec::new();
+            let mut group_of: Vec<usize> = vec![NONE as usize; ops.len()];
+            for (i, op) in ops.iter().enumerate() {
+                let Some(&p) = op.args.get(k) else {
+                    continue;
+                };
+                let mentions = |f: &u32| fact_args.get(*f as usize).is_some_and(|a| a.contains(&p));
+                let elsewhere = op.args.iter().enumerate().any(|(j, &a)| j != k && a == p);
+                if p == NONE || op.action == NONE || elsewhere || op.add.iter().any(mentions) {
+                    continue;
+                }
+                let mut shape: Shape = op
+                    .pre
+                    .iter()
+                    .filter(|f| mentions(f))
+                    .map(|&f| {
+                        let args = fact_args[f as usize]
+                            .iter()
+                            .map(|&a| if a == p { NONE } else { a })
+                            .collect();
+                        (fact_predicate[f as usize], args)
+                    })
+                    .collect();
+                shape.sort_unstable();
+                let mut args = op.args.clone();
+                args[k] = NONE;
+                let without_p = op.pre.iter().copied().filter(|f| !mentions(f)).collect();
+                let key: GroupKey = (op.action, args, op.cost, without_p, op.add.clone(), shape);
+                let g = match groups.get(&key) {
+                    Some(&g) => g,
+                    None => {
+                        members.push((key.5.clone(), Vec::new()));
+                        groups.insert(key, members.len() - 1);
+                        members.len() - 1
+                    }
+                };
+                members[g].1.push((i, p));
+                group_of[i] = g;
+            }
+            // A Q fact stands for its shape over exactly its group's objects (a group with
+            // fewer objects must not reach it through another's). A group is projected when
+            // its Q is shared with another group, or needs none: otherwise projecting only
+            // adds an operator (moves of one length from several places).
+            let objects: Vec<Vec<u32>> = members
+                .iter()
+                .map(|(_, group)| {
+                    let mut objects: Vec<u32> = group.iter().map(|&(_, p)| p).collect();
+                    objects.sort_unstable();
+                    objects
+                })
+                .collect();
+            let mut sharing: FastMap<(&Shape, &[u32]), usize> = FastMap::default();
+            for ((shape, group), objects) in members.iter().zip(&objects) {
+                if group.len() >= 2 {
+                    *sharing.entry((shape, objects)).or_default() += 1;
+                }
+            }
+            let projected: Vec<bool> = members
+                .iter()
+                .zip(&objects)
+                .map(|((shape, group), objects)| {
+                    group.len() >= 2 && (shape.is_empty() || sharing[&(shape, &objects[..])] >= 2)
+                })
+                .collect();
+            drop(sharing);
+            if !projected.contains(&true) {
+                continue;
+            }
+            let mut next: Vec<Op> = Vec::with_capacity(ops.len());
+            let mut emitted = vec![false; members.len()];
+            for (i, mut op) in ops.into_iter().enumerate() {
+                let g = group_of[i];
+                if g == NONE as usize || !projected[g] {
+                    next.push(op);
+                    continue;
+                }
+                let p = op.args[k];
+                let mentions = |f: &u32| fact_args.get(*f as usize).is_some_and(|a| a.contains(&p));
+                let (shape, _) = &members[g];
+                let mut q = None;
+                if !shape.is_empty() {
+                    let id = *q_facts
+                        .entry((shape.clone(), objects[g].clone()))
+                        .or_insert_with(|| {
+                            facts += 1;
+                            (facts - 1) as u32
+                        });
+                    if q_reached_by.insert((id, p)) {
+                        q_ops.push(Op {
+                            action: NONE,
+                            args: Vec::new(),
+                            cost: 0,
+                            pre: op.pre.iter().copied().filter(|f| mentions(f)).collect(),
+                            add: vec![id],
+                            original: None,
+                        });
+                    }
+                    q = Some(id);
+                }
+                // The group's first member becomes its projection; the others go.
+                if !std::mem::replace(&mut emitted[g], true) {
+                    op.pre.retain(|f| !mentions(f));
+                    op.pre.extend(q);
+                    if op.pre.is_empty() {
+                        op.pre.push(self.true_fact);
+                    }
+                    op.pre.sort_unstable();
+                    op.args[k] = NONE;
+                    op.original = None;
+                    next.push(op);
+                }
+            }
+            ops = next;
+        }
+        ops.extend(q_ops);
+        let (mut pre, mut add) = (Rows::new(), Rows::new());
+        let mut relaxed_ops = Vec::with_capacity(ops.len());
+        for op in ops {
+            pre.extend(op.pre);
+            pre.close();
+            add.extend(op.add);
+            add.close();
+            relaxed_ops.push(RelaxedOp {
+                cost: op.cost,
+                original: op.original,
+            });
+        }
+        RelaxedTask {
+            ops: relaxed_ops,
+            facts,
+            atoms,
+            complements: self.complements.clone(),
+            true_fact: self.true_fact,
+            goal_fact: self.goal_fact,
+            progress_at_start: progress_at_start(&pre),
+            consumers: pre.transpose(facts),
+            pre,
+            add,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::RelaxedTask;
+    use crate::ground::{clear, set, test, GroundTask, State};
+    use crate::heuristics::HeuristicKind;
+    use crate::prune::relevant_operators;
+    use crate::search::{search, SearchConfig, SearchKind};
+    use crate::world::EnvPlanner;
+    use foresight_world::home::{self, HomeSettings};
+    use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+    use foresight_world::states;
+
+    /// States reached by `steps` random applicable operators from `init`, one per step.
+    fn random_walk(task: &GroundTask, init: &State, steps: usize, seed: u64) -> Vec<State> {
+        // xorshift64: the walk only needs to be varied and repeatable.
+        let mut x = seed.max(1);
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut s = init.clone();
+        let mut out = vec![s.clone()];
+        for _ in 0..steps {
+            let applicable: Vec<_> = task
+                .operators
+                .iter()
+                .filter(|o| {
+                    o.pre_pos.iter().all(|&a| test(&s, a))
+                        && o.pre_neg.iter().all(|&a| !test(&s, a))
+                })
+                .collect();
+            if applicable.is_empty() {
+                break;
+            }
+            let op = applicable[next() as usize % applicable.len()];
+            for &d in &op.del {
+                clear(&mut s, d);
+            }
+            for &a in &op.add {
+                set(&mut s, a);
+            }
+            out.push(s.clone());
+        }
+        out
+    }
+
+    /// On every task of a large restaurant and a home, from random reachable states: the
+    /// projection gives exactly hmax's values with fewer operators, and LM-cut on it never
+    /// exceeds the optimal cost.
+    #[test]
+    fn projection_keeps_hmax_and_lmcut_stays_admissible() {
+        let envs = [
+            restaurant::generate(7, RestaurantSettings::large(), LayoutSource::Procedural).unwrap(),
+            home::generate(3, HomeSettings { rooms: Some(3) }).unwrap(),
+        ];
+        let (mut compared, mut smaller, mut lmcut_checked) = (0, 0, 0);
+        for env in &envs {
+            let mut planner = EnvPlanner::new(env).unwrap();
+            let state = states::random_state(env, 11).unwrap();
+            let init = planner.search_state(env, &state);
+            let goals: Vec<_> = env
+                .tasks
+                .tasks
+                .iter()
+                .map(|t| planner.goal(env, &t.task.goal).unwrap())
+                .collect();
+            let task = &planner.task;
+            let walk = random_walk(task, &init, 12, 5);
+            for goal in goals.iter().take(12) {
+                let kept = relevant_operators(task, &init, goal).kept;
+                let plain = RelaxedTask::with_operators(task, goal, &kept);
+                let factored = plain.factored(task);
+                smaller += usize::from(factored.ops.len() < plain.ops.len());
+                let mut hmax_plain = HeuristicKind::Hmax.build(plain.clone());
+                let mut hmax_factored = HeuristicKind::Hmax.build(factored.clone());
+                for s in &walk {
+                    assert_eq!(
+                        hmax_plain.evaluate(s).value,
+                        hmax_factored.evaluate(s).value
+                    );
+                    compared += 1;
+                }
+                // LM-cut from the initial state against the optimum, where A* + hmax finds it
+                // quickly.
+                let config = SearchConfig {
+                    kind: SearchKind::Astar,
+                    heuristic: HeuristicKind::Hmax,
+                    expansion_limit: Some(3000),
+                    ..SearchConfig::default()
+                };
+                if let (crate::search::Outcome::Solved { cost, .. }, _) =
+                    search(task, &init, goal, &config)
+                {
+                    let mut lmcut = HeuristicKind::Lmcut.build(factored);
+                    let h = lmcut.evaluate(&init).value.expect("solvable, so reachable");
+                    assert!(h <= cost, "LM-cut {h} above the optimum {cost}");
+                    lmcut_checked += 1;
+                }
+            }
+        }
+        assert!(
+            compared > 100 && smaller > 3 && lmcut_checked > 5,
+            "{compared} {smaller} {lmcut_checked}"
+        );
+    }
+}
