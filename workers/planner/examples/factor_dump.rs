@@ -21,8 +21,12 @@ fn main() {
     let relaxed = RelaxedTask::with_operators(&task, &goal, &kept);
     let built = t.elapsed();
     let t = Instant::now();
-    let factored = relaxed.factored(&task);
+    let projected = relaxed.projection_of(&task);
     let factoring = t.elapsed();
+    if projected.is_none() {
+        println!("nothing to project (checked in {factoring:?})");
+    }
+    let factored = projected.unwrap_or_else(|| relaxed.clone());
     println!(
         "relaxed: {} operators, {} facts ({built:?}); factored: {} operators, {} facts ({factoring:?})",
         relaxed.ops.len(),

@@ -1,19 +1,25 @@
 //! FF: the cost of a relaxed plan extracted along hadd's best supporters, and its helpful
 //! actions (relaxed-plan operators applicable now) as preferred operators.
+use super::hmax::EVALUATIONS_BEFORE_PROJECTING;
 use super::relaxed::{Combine, Exploration, RelaxedTask, INFINITE};
 use super::{Evaluation, Heuristic};
-use crate::ground::State;
+use crate::ground::{GroundTask, State};
+
+/// A deferred replacement of the relaxed task by an equivalent one.
+type Replacement<'a> = Box<dyn FnOnce(&RelaxedTask) -> Option<RelaxedTask> + 'a>;
 
 /// The FF heuristic.
-pub struct Ff {
+pub struct Ff<'a> {
     task: RelaxedTask,
     costs: Vec<u64>,
     exploration: Exploration,
     marked_op: Vec<bool>,
     marked_fact: Vec<bool>,
+    evaluations: u64,
+    replace_later: Option<Replacement<'a>>,
 }
 
-impl Ff {
+impl Ff<'static> {
     /// FF for a relaxed task.
     pub fn new(task: RelaxedTask) -> Self {
         let costs = task.ops.iter().map(|o| o.cost).collect();
@@ -24,12 +30,41 @@ impl Ff {
             exploration: Exploration::default(),
             marked_op: vec![false; n_ops],
             marked_fact: vec![false; n_facts],
+            evaluations: 0,
+            replace_later: None,
         }
     }
 }
 
-impl Heuristic for Ff {
+impl<'a> Ff<'a> {
+    /// This FF continuing, after [`EVALUATIONS_BEFORE_PROJECTING`] evaluations, on the
+    /// parameter projection of its task over `task` ([`RelaxedTask::factored`]): the same
+    /// hadd costs, and relaxed plans of the same cost; the helpful actions of a projected
+    /// operator are the grounded operators it stands for that apply in the state.
+    pub fn projecting(self, task: &'a GroundTask) -> Ff<'a> {
+        Ff {
+            task: self.task,
+            costs: self.costs,
+            exploration: self.exploration,
+            marked_op: self.marked_op,
+            marked_fact: self.marked_fact,
+            evaluations: 0,
+            replace_later: Some(Box::new(move |r: &RelaxedTask| r.projection_of(task))),
+        }
+    }
+}
+
+impl Heuristic for Ff<'_> {
     fn evaluate(&mut self, state: &State) -> Evaluation {
+        self.evaluations += 1;
+        if self.evaluations > EVALUATIONS_BEFORE_PROJECTING {
+            if let Some(projected) = self.replace_later.take().and_then(|r| r(&self.task)) {
+                self.task = projected;
+                self.costs = self.task.ops.iter().map(|o| o.cost).collect();
+                self.marked_op = vec![false; self.task.ops.len()];
+                self.marked_fact = vec![false; self.task.facts];
+            }
+        }
         let g = self
             .exploration
             .run(&self.task, state, &self.costs, Combine::Sum);
@@ -57,8 +92,11 @@ impl Heuristic for Ff {
             let applicable = pre
                 .iter()
                 .all(|&p| self.exploration.fact_cost[p as usize] == 0);
-            if let (true, Some(orig)) = (applicable, op.original) {
-                preferred.push(orig);
+            match (applicable, op.original, &self.task.projection) {
+                (true, Some(orig), _) => preferred.push(orig),
+                (true, None, Some(projection)) => preferred
+                    .extend(projection.applicable_members(o as usize, &self.exploration.fact_cost)),
+                _ => {}
             }
             stack.extend(pre.iter().copied());
         }

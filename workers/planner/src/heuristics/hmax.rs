@@ -5,12 +5,12 @@ use super::{Evaluation, Heuristic};
 use crate::ground::{GroundTask, State};
 
 /// Evaluations hmax makes on its task before it swaps in the projected one
-/// ([`Propagation::hmax_projecting`]): projecting a 36,000-operator restaurant task costs
+/// ([`Propagation::projecting`]): projecting a 36,000-operator restaurant task costs
 /// about as much as 70 evaluations save, and most searches end far sooner.
 pub const EVALUATIONS_BEFORE_PROJECTING: u64 = 256;
 
 /// A deferred replacement of the relaxed task by an equivalent one.
-type Replacement<'a> = Box<dyn FnOnce(&RelaxedTask) -> RelaxedTask + 'a>;
+type Replacement<'a> = Box<dyn FnOnce(&RelaxedTask) -> Option<RelaxedTask> + 'a>;
 
 /// hmax or hadd, by how precondition costs combine.
 pub struct Propagation<'a> {
@@ -47,18 +47,18 @@ impl Propagation<'static> {
 }
 
 impl<'a> Propagation<'a> {
-    /// hmax that, after [`EVALUATIONS_BEFORE_PROJECTING`] evaluations, continues on `task`'s
-    /// parameter projection ([`RelaxedTask::factored`]): the same values, found faster, and
-    /// no projection cost for the many short searches.
-    pub fn hmax_projecting(relaxed: RelaxedTask, task: &'a GroundTask) -> Self {
-        let plain = Propagation::hmax(relaxed);
+    /// This propagation continuing, after [`EVALUATIONS_BEFORE_PROJECTING`] evaluations, on
+    /// the parameter projection of its task over `task` ([`RelaxedTask::factored`]): the
+    /// same hmax and hadd values, found faster, and no projection cost for the many short
+    /// searches.
+    pub fn projecting(self, task: &'a GroundTask) -> Propagation<'a> {
         Propagation {
-            task: plain.task,
-            costs: plain.costs,
-            exploration: plain.exploration,
-            combine: plain.combine,
+            task: self.task,
+            costs: self.costs,
+            exploration: self.exploration,
+            combine: self.combine,
             evaluations: 0,
-            replace_later: Some(Box::new(move |r: &RelaxedTask| r.factored(task))),
+            replace_later: Some(Box::new(move |r: &RelaxedTask| r.projection_of(task))),
         }
     }
 }
@@ -67,8 +67,8 @@ impl Heuristic for Propagation<'_> {
     fn evaluate(&mut self, state: &State) -> Evaluation {
         self.evaluations += 1;
         if self.evaluations > EVALUATIONS_BEFORE_PROJECTING {
-            if let Some(replace) = self.replace_later.take() {
-                self.task = replace(&self.task);
+            if let Some(projected) = self.replace_later.take().and_then(|r| r(&self.task)) {
+                self.task = projected;
                 self.costs = self.task.ops.iter().map(|o| o.cost).collect();
             }
         }

@@ -49,10 +49,11 @@ impl HeuristicKind {
         self.build_for(task, None)
     }
 
-    /// Builds the heuristic for a relaxed task of `ground`, with hmax and LM-cut on its
-    /// parameter projection ([`relaxed::RelaxedTask::factored`]: exact for hmax, admissible
-    /// for LM-cut, and far fewer operators): LM-cut from the start (it only runs in searches
-    /// that take a while), hmax once a search has lasted long enough to pay for it.
+    /// Builds the heuristic for a relaxed task of `ground`, on its parameter projection
+    /// ([`relaxed::RelaxedTask::factored`]: the same hmax, hadd and FF values, an admissible
+    /// LM-cut, far fewer operators where operators have parameters no effect mentions):
+    /// LM-cut from the start (it only runs in searches that take a while), the others once a
+    /// search has lasted long enough to pay for it.
     pub fn build_projecting(
         self,
         task: relaxed::RelaxedTask,
@@ -66,14 +67,13 @@ impl HeuristicKind {
         task: relaxed::RelaxedTask,
         ground: Option<&GroundTask>,
     ) -> Box<dyn Heuristic + '_> {
-        match (self, ground) {
-            (HeuristicKind::Hmax, Some(g)) => {
-                return Box::new(hmax::Propagation::hmax_projecting(task, g))
-            }
-            (HeuristicKind::Lmcut, Some(g)) => {
-                return Box::new(lmcut::LmCut::new(task.factored(g)))
-            }
-            _ => {}
+        if let Some(g) = ground {
+            return match self {
+                HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task).projecting(g)),
+                HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task).projecting(g)),
+                HeuristicKind::Ff => Box::new(ff::Ff::new(task).projecting(g)),
+                HeuristicKind::Lmcut => Box::new(lmcut::LmCut::new(task.factored(g))),
+            };
         }
         match self {
             HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task)),

@@ -49,6 +49,9 @@ pub struct RelaxedTask {
     /// Every operator's progress before a propagation (cost 0, every precondition
     /// unsatisfied): a propagation starts by copying it.
     progress_at_start: Vec<OpProgress>,
+    /// For a parameter projection ([`RelaxedTask::factored`]), the operators each projected
+    /// operator stands for.
+    pub(crate) projection: Option<Box<factor::Projection>>,
 }
 
 impl RelaxedTask {
@@ -207,6 +210,7 @@ impl RelaxedTask {
             pre,
             add,
             consumers,
+            projection: None,
         })
     }
 
@@ -266,6 +270,7 @@ impl RelaxedTask {
             pre: kept_pre,
             add: kept_add,
             consumers,
+            projection: None,
         }
     }
 

@@ -62,6 +62,39 @@ struct Op {
     pre: Vec<u32>,
     add: Vec<u32>,
     original: Option<u32>,
+    /// The operators of the task being projected that this one stands for.
+    members: Vec<u32>,
+}
+
+/// What FF needs to name helpful actions on a projected task: the operators each projected
+/// operator stands for, with their preconditions (over the same facts, which the projection
+/// only extends).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Projection {
+    /// Per operator of the projected task: indices into `member_pre` / `member_original`.
+    members: Rows,
+    member_pre: Rows,
+    member_original: Vec<Option<u32>>,
+}
+
+impl Projection {
+    /// The grounded operators that operator `o` stands for whose preconditions all have cost
+    /// 0 in `fact_cost` (true in the evaluated state).
+    pub(crate) fn applicable_members<'a>(
+        &'a self,
+        o: usize,
+        fact_cost: &'a [u64],
+    ) -> impl Iterator<Item = u32> + 'a {
+        self.members.get(o).iter().filter_map(move |&m| {
+            let m = m as usize;
+            let true_now = self
+                .member_pre
+                .get(m)
+                .iter()
+                .all(|&p| fact_cost[p as usize] == 0);
+            self.member_original[m].filter(|_| true_now)
+        })
+    }
 }
 
 /// What makes operators one after projecting an argument position: schema, remaining
@@ -77,6 +110,71 @@ impl RelaxedTask {
     /// This task with every parameter that no effect mentions projected (module comment);
     /// the same hmax values and relaxed plan costs, usually far fewer operators.
     pub fn factored(&self, task: &GroundTask) -> RelaxedTask {
+        self.projection_of(task).unwrap_or_else(|| self.clone())
+    }
+
+    /// [`RelaxedTask::factored`], or `None` when nothing projects (homes: every parameter
+    /// of every operator is in an effect), or when it could not merge a tenth of the operators (found by a first pass over hashes).
+    pub fn projection_of(&self, task: &GroundTask) -> Option<RelaxedTask> {
+        let atoms = self.atoms;
+        let first_complement = atoms + 2;
+        let args_of = |f: u32| -> &[u32] {
+            let f = f as usize;
+            if f < atoms {
+                &task.atoms[f].1
+            } else if f >= first_complement && f < first_complement + self.complements.len() {
+                &task.atoms[self.complements[f - first_complement].0 as usize].1
+            } else {
+                &[]
+            }
+        };
+        // Operators that differ only in a parameter no effect mentions, by schema, other
+        // arguments, cost and effects (hashed; collisions only overestimate): those the
+        // projection could merge. It does not pay below a tenth of the operators (homes: a
+        // few moves of equal length).
+        let mut counts: FastMap<u64, u32> = FastMap::default();
+        let mut mergeable = 0usize;
+        for o in 0..self.ops.len() {
+            let Some(i) = self.ops[o].original else {
+                continue;
+            };
+            let op = &task.operators[i as usize];
+            for (k, p) in op.args.iter().enumerate() {
+                let candidate = !op.args[..k].contains(p)
+                    && !op.args[k + 1..].contains(p)
+                    && !self.adds_of(o).iter().any(|&f| args_of(f).contains(p));
+                if !candidate {
+                    continue;
+                }
+                let mut h = WordHasher::default();
+                h.write_usize(k);
+                // The schema by its name's length and first bytes: enough to tell a
+                // domain's actions apart, and collisions only overestimate.
+                let name = op.action.as_bytes();
+                h.write_usize(name.len());
+                h.write(&name[..name.len().min(8)]);
+                for (j, &a) in op.args.iter().enumerate() {
+                    h.write_u32(if j == k { NONE } else { a });
+                }
+                h.write_u64(self.ops[o].cost);
+                let mut adds = 0u64;
+                for &f in self.adds_of(o) {
+                    // Order-free: the rows are not sorted.
+                    adds = adds.wrapping_add((f as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+                }
+                h.write_u64(adds);
+                let seen = counts.entry(h.finish()).or_default();
+                mergeable += usize::from(*seen > 0);
+                *seen += 1;
+            }
+        }
+        if mergeable * 10 < self.ops.len() {
+            return None;
+        }
+        Some(self.project(task))
+    }
+
+    fn project(&self, task: &GroundTask) -> RelaxedTask {
         let atoms = self.atoms;
         let first_complement = atoms + 2;
         let mut predicates: HashMap<&str, u32> = HashMap::new();
@@ -131,6 +229,7 @@ impl RelaxedTask {
                     pre,
                     add,
                     original: self.ops[o].original,
+                    members: vec![o as u32],
                 }
             })
             .collect();
@@ -214,7 +313,7 @@ impl RelaxedTask {
                 continue;
             }
             let mut next: Vec<Op> = Vec::with_capacity(ops.len());
-            let mut emitted = vec![false; members.len()];
+            let mut emitted_at = vec![usize::MAX; members.len()];
             for (i, mut op) in ops.into_iter().enumerate() {
                 let g = group_of[i];
                 if g == NONE as usize || !projected[g] {
@@ -240,12 +339,17 @@ impl RelaxedTask {
                             pre: op.pre.iter().copied().filter(|f| mentions(f)).collect(),
                             add: vec![id],
                             original: None,
+                            members: Vec::new(),
                         });
                     }
                     q = Some(id);
                 }
-                // The group's first member becomes its projection; the others go.
-                if !std::mem::replace(&mut emitted[g], true) {
+                // The group's first member becomes its projection; the others go, leaving it
+                // the operators they stood for.
+                if emitted_at[g] != usize::MAX {
+                    next[emitted_at[g]].members.extend_from_slice(&op.members);
+                } else {
+                    emitted_at[g] = next.len();
                     op.pre.retain(|f| !mentions(f));
                     op.pre.extend(q);
                     if op.pre.is_empty() {
@@ -261,8 +365,13 @@ impl RelaxedTask {
         }
         ops.extend(q_ops);
         let (mut pre, mut add) = (Rows::new(), Rows::new());
+        let mut members = Rows::new();
         let mut relaxed_ops = Vec::with_capacity(ops.len());
         for op in ops {
+            if op.original.is_none() {
+                members.extend(op.members);
+            }
+            members.close();
             pre.extend(op.pre);
             pre.close();
             add.extend(op.add);
@@ -283,6 +392,11 @@ impl RelaxedTask {
             consumers: pre.transpose(facts),
             pre,
             add,
+            projection: Some(Box::new(Projection {
+                members,
+                member_pre: self.pre.clone(),
+                member_original: self.ops.iter().map(|o| o.original).collect(),
+            })),
         }
     }
 }
@@ -393,5 +507,52 @@ mod tests {
             compared > 100 && smaller > 3 && lmcut_checked > 5,
             "{compared} {smaller} {lmcut_checked}"
         );
+    }
+
+    /// hadd is exactly the same on the projection; FF's estimates are too, here, and its
+    /// helpful actions are the same grounded operators, each applicable in the state.
+    #[test]
+    fn projection_keeps_hadd_and_ff_helpful_actions() {
+        let env =
+            restaurant::generate(9, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
+        let mut planner = EnvPlanner::new(&env).unwrap();
+        let state = states::random_state(&env, 3).unwrap();
+        let init = planner.search_state(&env, &state);
+        let goals: Vec<_> = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| planner.goal(&env, &t.task.goal).unwrap())
+            .collect();
+        let task = &planner.task;
+        let walk = random_walk(task, &init, 10, 9);
+        let (mut projected, mut helpful) = (0, 0);
+        for goal in &goals {
+            let kept = relevant_operators(task, &init, goal).kept;
+            let plain = RelaxedTask::with_operators(task, goal, &kept);
+            let Some(factored) = plain.projection_of(task) else {
+                continue;
+            };
+            projected += 1;
+            for kind in [HeuristicKind::Hadd, HeuristicKind::Ff] {
+                let mut a = kind.build(plain.clone());
+                let mut b = kind.build(factored.clone());
+                for s in &walk {
+                    let (ea, mut eb) = (a.evaluate(s), b.evaluate(s));
+                    assert_eq!(ea.value, eb.value, "{kind:?}");
+                    let mut pa = ea.preferred.clone();
+                    pa.sort_unstable();
+                    eb.preferred.sort_unstable();
+                    assert_eq!(pa, eb.preferred);
+                    for &o in &eb.preferred {
+                        let op = &task.operators[o as usize];
+                        assert!(op.pre_pos.iter().all(|&x| test(s, x)));
+                        assert!(op.pre_neg.iter().all(|&x| !test(s, x)));
+                    }
+                    helpful += eb.preferred.len();
+                }
+            }
+        }
+        assert!(projected >= 5 && helpful > 20, "{projected} {helpful}");
     }
 }
