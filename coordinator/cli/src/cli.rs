@@ -163,6 +163,11 @@ pub struct EvalArgs {
     /// plans cost ~7% more (docs/BENCHMARKS.md).
     #[arg(long)]
     pub lazy: bool,
+    /// Keep every predicate in FF's relaxation. By default homes leave out the container
+    /// load counters (`load`): about 1.6x faster evaluations, the same task costs in the
+    /// measured runs (docs/BENCHMARKS.md).
+    #[arg(long)]
+    pub full_relaxation: bool,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,

@@ -70,6 +70,11 @@ pub fn eval(a: EvalArgs) -> Outcome {
         },
         timeout_s: a.timeout,
         lazy: a.lazy,
+        relaxation_ignores: if a.full_relaxation {
+            Vec::new()
+        } else {
+            foresight_anticipate::evaluate::default_relaxation_ignores(domain)
+        },
         progress: std::io::stderr().is_terminal(),
     };
     let summary = run(&options).map_err(|e| match e {

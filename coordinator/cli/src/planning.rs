@@ -76,6 +76,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),
         prune_objects: !a.no_pruning,
         lazy: a.lazy,
+        relaxation_ignores: Vec::new(),
     };
     let portfolio = a.heuristic == HeuristicArg::Auto && a.search == SearchArg::Astar;
     let (outcome, stats) = if portfolio {

@@ -83,6 +83,9 @@ pub struct EvalOptions {
     pub timeout_s: f64,
     /// Lazy evaluation in every plan ([`foresight_anticipate::evaluate::evaluation_search`]).
     pub lazy: bool,
+    /// Predicates FF's relaxation leaves out in every plan
+    /// ([`foresight_anticipate::evaluate::default_relaxation_ignores`]).
+    pub relaxation_ignores: Vec<String>,
     /// Draw a progress bar.
     pub progress: bool,
 }
@@ -223,6 +226,7 @@ pub fn run(o: &EvalOptions) -> Result<summary::Summary, EvalError> {
                     settings,
                     timeout_s: o.timeout_s,
                     lazy: o.lazy,
+                    relaxation_ignores: o.relaxation_ignores.clone(),
                     // Absolute: worker processes need not share this one's directory.
                     model: o
                         .model

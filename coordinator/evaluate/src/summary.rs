@@ -42,6 +42,8 @@ pub struct PlannerSummary {
     pub timeout_s: f64,
     /// Lazy evaluation.
     pub lazy: bool,
+    /// Predicates FF's relaxation leaves out.
+    pub relaxation_ignores: Vec<String>,
     /// Expansions each anticipatory candidate gets (a budget, not time: the same on any
     /// machine).
     pub candidate_expansions: u64,
@@ -218,6 +220,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 heuristic: format!("{:?}", c.heuristic),
                 timeout_s: o.timeout_s,
                 lazy: c.lazy,
+                relaxation_ignores: o.relaxation_ignores.clone(),
                 candidate_expansions: o.sequence.anticipatory.candidate_expansions,
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
             }

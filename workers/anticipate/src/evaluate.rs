@@ -144,6 +144,11 @@ pub struct EnvironmentJob {
     /// Lazy evaluation in every plan (see [`evaluation_search`]).
     #[serde(default)]
     pub lazy: bool,
+    /// Predicates FF's relaxation leaves out in every plan
+    /// ([`foresight_planner::search::SearchConfig::relaxation_ignores`];
+    /// [`default_relaxation_ignores`]).
+    #[serde(default)]
+    pub relaxation_ignores: Vec<String>,
     /// The trained model's directory (the learned approaches need it).
     pub model: Option<std::path::PathBuf>,
 }
@@ -163,6 +168,17 @@ pub fn evaluation_search(timeout_s: f64, lazy: bool) -> SearchConfig {
     }
 }
 
+/// The predicates FF's relaxation leaves out in a domain's evaluations: homes' container
+/// load counters (`load`), which make each pick and place seven relaxed operators and only
+/// matter at full containers: anticipatory planning 1.95x and preparation 1.4x faster with
+/// the same task costs on houses 10-13 (docs/BENCHMARKS.md). Restaurants: none.
+pub fn default_relaxation_ignores(domain: foresight_schema::Domain) -> Vec<String> {
+    match domain {
+        foresight_schema::Domain::Home => vec!["load".to_string()],
+        foresight_schema::Domain::Restaurant => Vec::new(),
+    }
+}
+
 /// Runs an environment job with `model` (loaded from `job.model` by the caller, who may keep
 /// it for the next job); `after_each` is called once per approach finished (progress). The
 /// error names the approach that failed.
@@ -175,7 +191,10 @@ pub fn run_environment(
         .map_err(|e| e.to_string())?;
     let mut planning = Planning::new(
         job.env.clone(),
-        evaluation_search(job.timeout_s, job.lazy),
+        SearchConfig {
+            relaxation_ignores: job.relaxation_ignores.clone(),
+            ..evaluation_search(job.timeout_s, job.lazy)
+        },
         false,
     )
     .map_err(|e| e.to_string())?;

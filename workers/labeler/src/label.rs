@@ -37,6 +37,7 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         memory_limit: None,
         prune_objects: p.prune_objects,
         lazy: p.lazy,
+        relaxation_ignores: Vec::new(),
     };
     (config, p.heuristic == "auto" && kind == SearchKind::Astar)
 }

@@ -44,6 +44,11 @@ pub struct SearchConfig {
     /// costs one evaluation instead of one per sibling. Ignored by A*, whose optimality needs
     /// each state's own estimate.
     pub lazy: bool,
+    /// Predicates whose atoms hadd and FF leave out of their relaxation
+    /// ([`RelaxedTask::without_predicates`]): faster estimates where the atoms multiply
+    /// operators and guide little (homes' load counters); the plans are as valid, their cost
+    /// may differ. hmax and LM-cut ignore it.
+    pub relaxation_ignores: Vec<String>,
 }
 
 impl Default for SearchConfig {
@@ -57,6 +62,7 @@ impl Default for SearchConfig {
             memory_limit: None,
             prune_objects: true,
             lazy: false,
+            relaxation_ignores: Vec::new(),
         }
     }
 }
@@ -137,7 +143,12 @@ pub fn search_with_work_limit(
         Pruning::none(task)
     };
     stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
-    let relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
+    let mut relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
+    if matches!(config.heuristic, HeuristicKind::Ff | HeuristicKind::Hadd)
+        && !config.relaxation_ignores.is_empty()
+    {
+        relaxed = relaxed.without_predicates(task, &config.relaxation_ignores);
+    }
     let mut h: Box<dyn Heuristic> = config.heuristic.build_projecting(relaxed, task);
     // Every operator kept (homes): the task's shared generator; otherwise one for the rest.
     let own_successors;
@@ -766,6 +777,7 @@ pub fn optimal_portfolio(
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
         lazy: false,
+        relaxation_ignores: Vec::new(),
     };
     let (outcome, mut stats) =
         search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
@@ -786,6 +798,7 @@ pub fn optimal_portfolio(
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
         lazy: false,
+        relaxation_ignores: Vec::new(),
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

@@ -116,6 +116,10 @@ impl RelaxedTask {
     /// [`RelaxedTask::factored`], or `None` when nothing projects (homes: every parameter
     /// of every operator is in an effect), or when it could not merge a tenth of the operators (found by a first pass over hashes).
     pub fn projection_of(&self, task: &GroundTask) -> Option<RelaxedTask> {
+        if self.projection.is_some() {
+            // Already stands for another task's operators (one level of members only).
+            return None;
+        }
         let atoms = self.atoms;
         let first_complement = atoms + 2;
         let args_of = |f: u32| -> &[u32] {
@@ -172,6 +176,95 @@ impl RelaxedTask {
             return None;
         }
         Some(self.project(task))
+    }
+
+    /// This task without the atoms of `predicates` (and their complements): a coarser
+    /// relaxation, so hadd and FF are faster and less informed, and hmax and LM-cut would stay
+    /// admissible. Operators left alike are merged (FF's helpful actions are then those of
+    /// the operators merged that apply), operators left without effects are dropped. Homes'
+    /// container load counters make every pick and place seven operators, one per load.
+    pub fn without_predicates(&self, task: &GroundTask, predicates: &[String]) -> RelaxedTask {
+        let atoms = self.atoms;
+        let first_complement = atoms + 2;
+        let dropped_atom = |a: usize| predicates.iter().any(|p| *p == task.atoms[a].0);
+        let dropped: Vec<bool> = (0..self.facts)
+            .map(|f| {
+                if f < atoms {
+                    dropped_atom(f)
+                } else if f >= first_complement && f < first_complement + self.complements.len() {
+                    dropped_atom(self.complements[f - first_complement].0 as usize)
+                } else {
+                    false
+                }
+            })
+            .collect();
+        let mut merged: FastMap<(Vec<u32>, Vec<u32>, u64), usize> = FastMap::default();
+        // Per kept operator: preconditions, effects, cost and the operators it stands for.
+        let mut kept: Vec<(Vec<u32>, Vec<u32>, u64, Vec<u32>)> = Vec::new();
+        for o in 0..self.ops.len() {
+            let mut pre: Vec<u32> = self
+                .pre_of(o)
+                .iter()
+                .copied()
+                .filter(|&f| !dropped[f as usize])
+                .collect();
+            let mut add: Vec<u32> = self
+                .adds_of(o)
+                .iter()
+                .copied()
+                .filter(|&f| !dropped[f as usize])
+                .collect();
+            if add.is_empty() {
+                continue;
+            }
+            if pre.is_empty() {
+                pre.push(self.true_fact);
+            }
+            pre.sort_unstable();
+            add.sort_unstable();
+            let cost = self.ops[o].cost;
+            match merged.get(&(pre.clone(), add.clone(), cost)) {
+                Some(&k) => kept[k].3.push(o as u32),
+                None => {
+                    merged.insert((pre.clone(), add.clone(), cost), kept.len());
+                    kept.push((pre, add, cost, vec![o as u32]));
+                }
+            }
+        }
+        let (mut pre, mut add, mut members) = (Rows::new(), Rows::new(), Rows::new());
+        let mut ops = Vec::with_capacity(kept.len());
+        for (p, a, cost, stands_for) in kept {
+            pre.extend(p);
+            pre.close();
+            add.extend(a);
+            add.close();
+            let original = match stands_for.as_slice() {
+                [only] => self.ops[*only as usize].original,
+                _ => None,
+            };
+            if original.is_none() {
+                members.extend(stands_for);
+            }
+            members.close();
+            ops.push(RelaxedOp { cost, original });
+        }
+        RelaxedTask {
+            ops,
+            facts: self.facts,
+            atoms,
+            complements: self.complements.clone(),
+            true_fact: self.true_fact,
+            goal_fact: self.goal_fact,
+            progress_at_start: progress_at_start(&pre),
+            consumers: pre.transpose(self.facts),
+            pre,
+            add,
+            projection: Some(Box::new(Projection {
+                members,
+                member_pre: self.pre.clone(),
+                member_original: self.ops.iter().map(|o| o.original).collect(),
+            })),
+        }
     }
 
     fn project(&self, task: &GroundTask) -> RelaxedTask {
@@ -554,5 +647,80 @@ mod tests {
             }
         }
         assert!(projected >= 5 && helpful > 20, "{projected} {helpful}");
+    }
+
+    /// Without homes' load counters: far fewer relaxed operators, FF's helpful actions all
+    /// apply, and weighted A* + FF still solves every task of a home with a plan that
+    /// simulates to the goal at the cost it reports.
+    #[test]
+    fn relaxation_without_load_counters_still_plans_homes() {
+        let env = home::generate(4, HomeSettings { rooms: Some(4) }).unwrap();
+        let mut planner = EnvPlanner::new(&env).unwrap();
+        let state = states::random_state(&env, 2).unwrap();
+        let init = planner.search_state(&env, &state);
+        let goals: Vec<_> = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| planner.goal(&env, &t.task.goal).unwrap())
+            .collect();
+        let task = &planner.task;
+        let ignores = vec!["load".to_string()];
+        let walk = random_walk(task, &init, 8, 4);
+        let mut helpful = 0;
+        for goal in goals.iter().take(10) {
+            let plain = RelaxedTask::with_operators(
+                task,
+                goal,
+                &relevant_operators(task, &init, goal).kept,
+            );
+            let coarse = plain.without_predicates(task, &ignores);
+            assert!(
+                coarse.ops.len() * 3 < plain.ops.len(),
+                "{} {}",
+                coarse.ops.len(),
+                plain.ops.len()
+            );
+            let mut ff = HeuristicKind::Ff.build(coarse);
+            for s in &walk {
+                for &o in &ff.evaluate(s).preferred {
+                    let op = &task.operators[o as usize];
+                    assert!(op.pre_pos.iter().all(|&x| test(s, x)));
+                    assert!(op.pre_neg.iter().all(|&x| !test(s, x)));
+                    helpful += 1;
+                }
+            }
+            let config = SearchConfig {
+                kind: SearchKind::WeightedAstar(2.0),
+                heuristic: HeuristicKind::Ff,
+                preferred_operators: true,
+                relaxation_ignores: ignores.clone(),
+                ..SearchConfig::default()
+            };
+            let (outcome, _) = search(task, &init, goal, &config);
+            let crate::search::Outcome::Solved { plan, cost } = outcome else {
+                panic!("not solved: {outcome:?}");
+            };
+            let mut s = init.clone();
+            let mut total = 0;
+            for &o in &plan {
+                let op = &task.operators[o as usize];
+                assert!(op.pre_pos.iter().all(|&x| test(&s, x)));
+                assert!(op.pre_neg.iter().all(|&x| !test(&s, x)));
+                for &d in &op.del {
+                    clear(&mut s, d);
+                }
+                for &a in &op.add {
+                    set(&mut s, a);
+                }
+                total += op.cost;
+            }
+            assert_eq!(total, cost);
+            assert!(goal
+                .clauses
+                .iter()
+                .any(|(p, n)| p.iter().all(|&a| test(&s, a)) && n.iter().all(|&a| !test(&s, a))));
+        }
+        assert!(helpful > 10, "{helpful}");
     }
 }
