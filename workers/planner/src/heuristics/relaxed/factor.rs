@@ -102,6 +102,10 @@ impl Projection {
 /// the shape of those that do (the projected object replaced by `NONE`).
 type GroupKey = (u32, Vec<u32>, u64, Vec<u32>, Vec<u32>, Shape);
 
+/// An operator left by [`RelaxedTask::without_predicates`]: preconditions, effects, cost and
+/// the operators it stands for.
+type Merged = (Vec<u32>, Vec<u32>, u64, Vec<u32>);
+
 /// Preconditions mentioning a projected object, as (predicate, arguments with the object
 /// replaced by `NONE`), sorted.
 type Shape = Vec<(u32, Vec<u32>)>;
@@ -200,7 +204,7 @@ impl RelaxedTask {
             .collect();
         let mut merged: FastMap<(Vec<u32>, Vec<u32>, u64), usize> = FastMap::default();
         // Per kept operator: preconditions, effects, cost and the operators it stands for.
-        let mut kept: Vec<(Vec<u32>, Vec<u32>, u64, Vec<u32>)> = Vec::new();
+        let mut kept: Vec<Merged> = Vec::new();
         for o in 0..self.ops.len() {
             let mut pre: Vec<u32> = self
                 .pre_of(o)
