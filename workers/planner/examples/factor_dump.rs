@@ -1,6 +1,7 @@
 //! Compares a problem's relaxed task with its parameter projection
 //! (`heuristics::relaxed::factor`): operator counts, build times, and hmax and LM-cut at the
-//! initial state with and without it: `cargo run --example factor_dump DOMAIN PROBLEM`.
+//! initial state with and without it (and the operators left without homes' load
+//! counters): `cargo run --example factor_dump DOMAIN PROBLEM`.
 use foresight_planner::ground::GroundTask;
 use foresight_planner::heuristics::relaxed::RelaxedTask;
 use foresight_planner::heuristics::HeuristicKind;
@@ -34,6 +35,15 @@ fn main() {
         factored.ops.len(),
         factored.facts
     );
+    if task.atoms.iter().any(|(p, _)| p == "load") {
+        let t = Instant::now();
+        let coarse = relaxed.without_predicates(&task, &["load".to_string()]);
+        println!(
+            "without load counters: {} operators ({:?})",
+            coarse.ops.len(),
+            t.elapsed()
+        );
+    }
     for kind in [HeuristicKind::Hmax, HeuristicKind::Lmcut] {
         let mut values = Vec::new();
         for r in [&relaxed, &factored] {

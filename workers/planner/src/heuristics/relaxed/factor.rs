@@ -202,36 +202,50 @@ impl RelaxedTask {
                 }
             })
             .collect();
-        let mut merged: FastMap<(Vec<u32>, Vec<u32>, u64), usize> = FastMap::default();
+        // Operators left alike, found by a hash of (preconditions, effects, cost) and checked
+        // against the operators kept under it (no key is cloned).
+        let mut merged: FastMap<u64, Vec<usize>> = FastMap::default();
         // Per kept operator: preconditions, effects, cost and the operators it stands for.
         let mut kept: Vec<Merged> = Vec::new();
+        let (mut pre, mut add) = (Vec::new(), Vec::new());
         for o in 0..self.ops.len() {
-            let mut pre: Vec<u32> = self
-                .pre_of(o)
-                .iter()
-                .copied()
-                .filter(|&f| !dropped[f as usize])
-                .collect();
-            let mut add: Vec<u32> = self
-                .adds_of(o)
-                .iter()
-                .copied()
-                .filter(|&f| !dropped[f as usize])
-                .collect();
+            add.clear();
+            add.extend(
+                self.adds_of(o)
+                    .iter()
+                    .copied()
+                    .filter(|&f| !dropped[f as usize]),
+            );
             if add.is_empty() {
                 continue;
             }
+            pre.clear();
+            pre.extend(
+                self.pre_of(o)
+                    .iter()
+                    .copied()
+                    .filter(|&f| !dropped[f as usize]),
+            );
             if pre.is_empty() {
                 pre.push(self.true_fact);
             }
             pre.sort_unstable();
             add.sort_unstable();
             let cost = self.ops[o].cost;
-            match merged.get(&(pre.clone(), add.clone(), cost)) {
+            let mut h = WordHasher::default();
+            h.write_u64(cost);
+            h.write_usize(pre.len());
+            pre.iter().for_each(|&f| h.write_u32(f));
+            add.iter().for_each(|&f| h.write_u32(f));
+            let same = merged.entry(h.finish()).or_default();
+            match same
+                .iter()
+                .find(|&&k| kept[k].0 == pre && kept[k].1 == add && kept[k].2 == cost)
+            {
                 Some(&k) => kept[k].3.push(o as u32),
                 None => {
-                    merged.insert((pre.clone(), add.clone(), cost), kept.len());
-                    kept.push((pre, add, cost, vec![o as u32]));
+                    same.push(kept.len());
+                    kept.push((pre.clone(), add.clone(), cost, vec![o as u32]));
                 }
             }
         }
