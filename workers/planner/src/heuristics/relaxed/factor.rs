@@ -1,19 +1,23 @@
-//! Parameter projection: an exact compaction of a relaxed task for the max-based heuristics.
+//! Compactions of a relaxed task: parameter projection (exact) and leaving predicates out
+//! (coarser).
 //!
-//! An operator parameter that none of the operator's relaxed effects mentions only has to be
-//! bound to *some* object: `pour ?i ?j ?c ?x` adds `filled ?j ?x` and `empty ?i`, so its
-//! location `?c` matters only through `robot-at ?c` and `at ?j ?c`. The operators that differ
-//! only in such a parameter (same schema, same other arguments, same cost, same other
-//! preconditions and effects) become one operator whose precondition is a new fact
-//! Q = ∃c (robot-at c ∧ at j c), reached by one zero-cost operator per object. Pouring in a
-//! 31-location restaurant drops from 30,360 operators to about 1,700.
+//! Parameter projection: an operator parameter that none of the operator's relaxed effects
+//! mentions only has to be bound to *some* object: `pour ?i ?j ?c ?x` adds `filled ?j ?x`
+//! and `empty ?i`, so its location `?c` matters only through `robot-at ?c` and `at ?j ?c`.
+//! The operators that differ only in such a parameter (same schema, same other arguments,
+//! same cost, same other preconditions and effects) become one operator whose precondition
+//! is a new fact Q = ∃c (robot-at c ∧ at j c), reached by one zero-cost operator per object.
+//! Pouring in a 31-location restaurant drops from 30,360 operators to about 1,700.
 //!
 //! Every relaxed plan of either task maps to one of the other at the same cost (an original
 //! operator is its projection plus one zero-cost operator reaching Q; a projection with Q's
-//! operator for object c is the original for c), so h⁺ is unchanged and hmax is exactly the
-//! same (`min_c max(a_c, b) = max(min_c a_c, b)`); LM-cut on the compacted task stays
-//! admissible. hadd and FF would count Q's preconditions differently, and FF's preferred
-//! operators need the original operators, so only hmax and LM-cut use it.
+//! operator for object c is the original for c), so h⁺ is unchanged and hmax and hadd are
+//! exactly the same (`min_c max(a_c, b) = max(min_c a_c, b)`, and the same with sums);
+//! LM-cut on the compacted task stays admissible. FF's helpful actions for a projected
+//! operator are the grounded operators it stands for that apply in the state.
+//!
+//! Leaving predicates out ([`RelaxedTask::without_predicates`]) drops their atoms from the
+//! relaxation and merges the operators left alike: homes' load counters.
 use super::{progress_at_start, RelaxedOp, RelaxedTask};
 use crate::ground::GroundTask;
 use crate::rows::Rows;
@@ -117,8 +121,9 @@ impl RelaxedTask {
         self.projection_of(task).unwrap_or_else(|| self.clone())
     }
 
-    /// [`RelaxedTask::factored`], or `None` when nothing projects (homes: every parameter
-    /// of every operator is in an effect), or when it could not merge a tenth of the operators (found by a first pass over hashes).
+    /// [`RelaxedTask::factored`], or `None` when a first pass over hashes finds that it could
+    /// not merge a tenth of the operators (homes: only moves of equal length differ in a
+    /// parameter no effect mentions).
     pub fn projection_of(&self, task: &GroundTask) -> Option<RelaxedTask> {
         if self.projection.is_some() {
             // Already stands for another task's operators (one level of members only).
