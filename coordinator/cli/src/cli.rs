@@ -164,7 +164,7 @@ pub struct EvalArgs {
     #[arg(long)]
     pub lazy: bool,
     /// Keep every predicate in FF's relaxation. By default homes leave out the container
-    /// load counters (`load`): about 1.6x faster evaluations, the same task costs in the
+    /// load counters (`load`): 1.3-1.6x faster evaluations, the same task costs in the
     /// measured runs (docs/BENCHMARKS.md).
     #[arg(long)]
     pub full_relaxation: bool,
