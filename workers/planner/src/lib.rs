@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 pub mod ground;
+mod hash;
 pub mod heuristics;
 mod index;
 pub mod pddl;

@@ -2,13 +2,13 @@
 //! it. Duplicate states are detected by hashing; cheaper paths reopen closed states, so A*
 //! stays optimal with admissible but inconsistent heuristics such as LM-cut.
 use crate::ground::{clear, set, test, GoalSpec, GroundTask, Operator, State};
+use crate::hash::FastMap;
 use crate::heuristics::relaxed::RelaxedTask;
 use crate::heuristics::{Heuristic, HeuristicKind};
 use crate::prune::{relevant_operators, Pruning};
 use crate::rows::Rows;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
 use std::time::{Duration, Instant};
 
 /// Which best-first search.
@@ -253,39 +253,15 @@ impl SuccessorGenerator {
     }
 }
 
-/// A fast hash for states (bit vectors): multiply-rotate over the words. States are not
-/// attacker-controlled, so SipHash's protection buys nothing here.
-#[derive(Default)]
-struct StateHasher(u64);
+type StateMap = FastMap<State, u32>;
 
-impl Hasher for StateHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_usize(&mut self, v: usize) {
-        self.write_u64(v as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-type StateMap = HashMap<State, u32, BuildHasherDefault<StateHasher>>;
-
-fn is_goal(goal: &GoalSpec, s: &State) -> bool {
+pub(crate) fn is_goal(goal: &GoalSpec, s: &State) -> bool {
     goal.clauses
         .iter()
         .any(|(p, n)| p.iter().all(|&a| test(s, a)) && n.iter().all(|&a| !test(s, a)))
 }
 
-fn applicable(op: &Operator, s: &State) -> bool {
+pub(crate) fn applicable(op: &Operator, s: &State) -> bool {
     op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
 }
 
@@ -301,7 +277,7 @@ fn priority(kind: SearchKind) -> impl Fn(u64, u64) -> u64 {
 }
 
 /// Writes `state` with `op` applied into `out` (a reused buffer).
-fn apply_into(state: &[u64], op: &Operator, out: &mut State) {
+pub(crate) fn apply_into(state: &[u64], op: &Operator, out: &mut State) {
     out.clear();
     out.extend_from_slice(state);
     for &d in &op.del {

@@ -1,12 +1,9 @@
 //! FF: the cost of a relaxed plan extracted along hadd's best supporters, and its helpful
 //! actions (relaxed-plan operators applicable now) as preferred operators.
-use super::hmax::EVALUATIONS_BEFORE_PROJECTING;
+use super::hmax::DeferredProjection;
 use super::relaxed::{Combine, Exploration, RelaxedTask, INFINITE};
 use super::{Evaluation, Heuristic};
 use crate::ground::{GroundTask, State};
-
-/// A deferred replacement of the relaxed task by an equivalent one.
-type Replacement<'a> = Box<dyn FnOnce(&RelaxedTask) -> Option<RelaxedTask> + 'a>;
 
 /// The FF heuristic.
 pub struct Ff<'a> {
@@ -15,11 +12,10 @@ pub struct Ff<'a> {
     exploration: Exploration,
     marked_op: Vec<bool>,
     marked_fact: Vec<bool>,
-    evaluations: u64,
-    replace_later: Option<Replacement<'a>>,
+    projection: DeferredProjection<'a>,
 }
 
-impl Ff<'static> {
+impl<'a> Ff<'a> {
     /// FF for a relaxed task.
     pub fn new(task: RelaxedTask) -> Self {
         let costs = task.ops.iter().map(|o| o.cost).collect();
@@ -30,40 +26,28 @@ impl Ff<'static> {
             exploration: Exploration::default(),
             marked_op: vec![false; n_ops],
             marked_fact: vec![false; n_facts],
-            evaluations: 0,
-            replace_later: None,
+            projection: DeferredProjection::new(None),
         }
     }
-}
 
-impl<'a> Ff<'a> {
-    /// This FF continuing, after [`EVALUATIONS_BEFORE_PROJECTING`] evaluations, on the
-    /// parameter projection of its task over `task` ([`RelaxedTask::factored`]): the same
-    /// hadd costs, and relaxed plans of the same cost; the helpful actions of a projected
-    /// operator are the grounded operators it stands for that apply in the state.
-    pub fn projecting(self, task: &'a GroundTask) -> Ff<'a> {
-        Ff {
-            task: self.task,
-            costs: self.costs,
-            exploration: self.exploration,
-            marked_op: self.marked_op,
-            marked_fact: self.marked_fact,
-            evaluations: 0,
-            replace_later: Some(Box::new(move |r: &RelaxedTask| r.projection_of(task))),
-        }
+    /// This FF continuing, after [`super::hmax::EVALUATIONS_BEFORE_PROJECTING`]
+    /// evaluations, on the parameter projection of its task over `task`
+    /// ([`RelaxedTask::factored`]): the same hadd costs, and relaxed plans of the same cost;
+    /// the helpful actions of a projected operator are the grounded operators it stands for
+    /// that apply in the state.
+    pub fn projecting(mut self, task: &'a GroundTask) -> Self {
+        self.projection = DeferredProjection::new(Some(task));
+        self
     }
 }
 
 impl Heuristic for Ff<'_> {
     fn evaluate(&mut self, state: &State) -> Evaluation {
-        self.evaluations += 1;
-        if self.evaluations > EVALUATIONS_BEFORE_PROJECTING {
-            if let Some(projected) = self.replace_later.take().and_then(|r| r(&self.task)) {
-                self.task = projected;
-                self.costs = self.task.ops.iter().map(|o| o.cost).collect();
-                self.marked_op = vec![false; self.task.ops.len()];
-                self.marked_fact = vec![false; self.task.facts];
-            }
+        if let Some(projected) = self.projection.due(&self.task) {
+            self.task = projected;
+            self.costs = self.task.ops.iter().map(|o| o.cost).collect();
+            self.marked_op = vec![false; self.task.ops.len()];
+            self.marked_fact = vec![false; self.task.facts];
         }
         let g = self
             .exploration

@@ -9,8 +9,33 @@ use crate::ground::{GroundTask, State};
 /// about as much as 70 evaluations save, and most searches end far sooner.
 pub const EVALUATIONS_BEFORE_PROJECTING: u64 = 256;
 
-/// A deferred replacement of the relaxed task by an equivalent one.
-type Replacement<'a> = Box<dyn FnOnce(&RelaxedTask) -> Option<RelaxedTask> + 'a>;
+/// The switch of hmax, hadd and FF to their relaxed task's parameter projection
+/// ([`RelaxedTask::projection_of`]) after [`EVALUATIONS_BEFORE_PROJECTING`] evaluations;
+/// never without the grounded task.
+pub(crate) struct DeferredProjection<'a> {
+    evaluations: u64,
+    ground: Option<&'a GroundTask>,
+}
+
+impl<'a> DeferredProjection<'a> {
+    /// A switch over `ground`'s relaxed tasks (none: never).
+    pub(crate) fn new(ground: Option<&'a GroundTask>) -> Self {
+        Self {
+            evaluations: 0,
+            ground,
+        }
+    }
+
+    /// Counts an evaluation of `task`; its projection when it is due (once, and only if
+    /// the projection merges anything).
+    pub(crate) fn due(&mut self, task: &RelaxedTask) -> Option<RelaxedTask> {
+        self.evaluations += 1;
+        if self.evaluations <= EVALUATIONS_BEFORE_PROJECTING {
+            return None;
+        }
+        task.projection_of(self.ground.take()?)
+    }
+}
 
 /// hmax or hadd, by how precondition costs combine.
 pub struct Propagation<'a> {
@@ -18,11 +43,10 @@ pub struct Propagation<'a> {
     costs: Vec<u64>,
     exploration: Exploration,
     combine: Combine,
-    evaluations: u64,
-    replace_later: Option<Replacement<'a>>,
+    projection: DeferredProjection<'a>,
 }
 
-impl Propagation<'static> {
+impl<'a> Propagation<'a> {
     /// hmax for a relaxed task.
     pub fn hmax(task: RelaxedTask) -> Self {
         Self::new(task, Combine::Max)
@@ -40,37 +64,25 @@ impl Propagation<'static> {
             costs,
             exploration: Exploration::default(),
             combine,
-            evaluations: 0,
-            replace_later: None,
+            projection: DeferredProjection::new(None),
         }
     }
-}
 
-impl<'a> Propagation<'a> {
     /// This propagation continuing, after [`EVALUATIONS_BEFORE_PROJECTING`] evaluations, on
     /// the parameter projection of its task over `task` ([`RelaxedTask::factored`]): the
     /// same hmax and hadd values, found faster, and no projection cost for the many short
     /// searches.
-    pub fn projecting(self, task: &'a GroundTask) -> Propagation<'a> {
-        Propagation {
-            task: self.task,
-            costs: self.costs,
-            exploration: self.exploration,
-            combine: self.combine,
-            evaluations: 0,
-            replace_later: Some(Box::new(move |r: &RelaxedTask| r.projection_of(task))),
-        }
+    pub fn projecting(mut self, task: &'a GroundTask) -> Self {
+        self.projection = DeferredProjection::new(Some(task));
+        self
     }
 }
 
 impl Heuristic for Propagation<'_> {
     fn evaluate(&mut self, state: &State) -> Evaluation {
-        self.evaluations += 1;
-        if self.evaluations > EVALUATIONS_BEFORE_PROJECTING {
-            if let Some(projected) = self.replace_later.take().and_then(|r| r(&self.task)) {
-                self.task = projected;
-                self.costs = self.task.ops.iter().map(|o| o.cost).collect();
-            }
+        if let Some(projected) = self.projection.due(&self.task) {
+            self.task = projected;
+            self.costs = self.task.ops.iter().map(|o| o.cost).collect();
         }
         let h = self
             .exploration

@@ -20,41 +20,13 @@
 //! relaxation and merges the operators left alike: homes' load counters.
 use super::{progress_at_start, RelaxedOp, RelaxedTask};
 use crate::ground::GroundTask;
+use crate::hash::{FastMap, FastSet, WordHasher};
 use crate::rows::Rows;
-use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::HashMap;
+use std::hash::Hasher;
 
 /// Stands for a projected argument, and for "no schema" (goal and Q operators).
 const NONE: u32 = u32::MAX;
-
-/// A fast hash for the grouping keys (vectors of small integers): multiply-rotate over
-/// words; SipHash was half of the projection's time.
-#[derive(Default)]
-struct WordHasher(u64);
-
-impl Hasher for WordHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_u32(&mut self, v: u32) {
-        self.write_u64(v as u64);
-    }
-    fn write_usize(&mut self, v: usize) {
-        self.write_u64(v as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<WordHasher>>;
 
 /// An operator while projecting: schema, arguments (`NONE` once projected), cost, sorted
 /// preconditions and effects.
@@ -129,17 +101,9 @@ impl RelaxedTask {
             // Already stands for another task's operators (one level of members only).
             return None;
         }
-        let atoms = self.atoms;
-        let first_complement = atoms + 2;
         let args_of = |f: u32| -> &[u32] {
-            let f = f as usize;
-            if f < atoms {
-                &task.atoms[f].1
-            } else if f >= first_complement && f < first_complement + self.complements.len() {
-                &task.atoms[self.complements[f - first_complement].0 as usize].1
-            } else {
-                &[]
-            }
+            self.atom_of_fact(f as usize)
+                .map_or(&[], |a| task.atoms[a].1.as_slice())
         };
         // Operators that differ only in a parameter no effect mentions, by schema, other
         // arguments, cost and effects (hashed; collisions only overestimate): those the
@@ -187,24 +151,29 @@ impl RelaxedTask {
         Some(self.project(task))
     }
 
+    /// The atom fact `f` stands for: itself, or the atom a complement fact negates; `None`
+    /// for the always-true, goal and Q facts.
+    fn atom_of_fact(&self, f: usize) -> Option<usize> {
+        let first_complement = self.atoms + 2;
+        if f < self.atoms {
+            Some(f)
+        } else if f >= first_complement && f < first_complement + self.complements.len() {
+            Some(self.complements[f - first_complement].0 as usize)
+        } else {
+            None
+        }
+    }
+
     /// This task without the atoms of `predicates` (and their complements): a coarser
     /// relaxation, so hadd and FF are faster and less informed, and hmax and LM-cut would stay
     /// admissible. Operators left alike are merged (FF's helpful actions are then those of
     /// the operators merged that apply), operators left without effects are dropped. Homes'
     /// container load counters make every pick and place seven operators, one per load.
     pub fn without_predicates(&self, task: &GroundTask, predicates: &[String]) -> RelaxedTask {
-        let atoms = self.atoms;
-        let first_complement = atoms + 2;
-        let dropped_atom = |a: usize| predicates.iter().any(|p| *p == task.atoms[a].0);
         let dropped: Vec<bool> = (0..self.facts)
             .map(|f| {
-                if f < atoms {
-                    dropped_atom(f)
-                } else if f >= first_complement && f < first_complement + self.complements.len() {
-                    dropped_atom(self.complements[f - first_complement].0 as usize)
-                } else {
-                    false
-                }
+                self.atom_of_fact(f)
+                    .is_some_and(|a| predicates.iter().any(|p| *p == task.atoms[a].0))
             })
             .collect();
         // Operators left alike, found by a hash of (preconditions, effects, cost) and checked
@@ -271,45 +240,19 @@ impl RelaxedTask {
             members.close();
             ops.push(RelaxedOp { cost, original });
         }
-        RelaxedTask {
-            ops,
-            facts: self.facts,
-            atoms,
-            complements: self.complements.clone(),
-            true_fact: self.true_fact,
-            goal_fact: self.goal_fact,
-            progress_at_start: progress_at_start(&pre),
-            consumers: pre.transpose(self.facts),
-            pre,
-            add,
-            projection: Some(Box::new(Projection {
-                members,
-                member_pre: self.pre.clone(),
-                member_original: self.ops.iter().map(|o| o.original).collect(),
-            })),
-        }
+        self.standing_for(ops, self.facts, pre, add, members)
     }
 
     fn project(&self, task: &GroundTask) -> RelaxedTask {
         let atoms = self.atoms;
-        let first_complement = atoms + 2;
         let mut predicates: HashMap<&str, u32> = HashMap::new();
         // Predicate of each fact (complements flagged by the top bit) and its arguments;
         // the always-true, goal and Q facts have none.
         let mut fact_predicate = Vec::with_capacity(self.facts);
         let mut fact_args: Vec<&[u32]> = Vec::with_capacity(self.facts);
         for f in 0..self.facts {
-            let (atom, flag) = if f < atoms {
-                (Some(f), 0)
-            } else if f >= first_complement {
-                (
-                    Some(self.complements[f - first_complement].0 as usize),
-                    1 << 31,
-                )
-            } else {
-                (None, 0)
-            };
-            match atom {
+            let flag = if f < atoms { 0 } else { 1 << 31 };
+            match self.atom_of_fact(f) {
                 Some(a) => {
                     let (name, args) = &task.atoms[a];
                     let next = predicates.len() as u32;
@@ -353,8 +296,7 @@ impl RelaxedTask {
         // Q facts, by the preconditions they stand for (`NONE` for the projected object) and the
         // objects they range over.
         let mut q_facts: FastMap<(Shape, Vec<u32>), u32> = FastMap::default();
-        let mut q_reached_by: HashSet<(u32, u32), BuildHasherDefault<WordHasher>> =
-            HashSet::default();
+        let mut q_reached_by: FastSet<(u32, u32)> = FastSet::default();
         let mut facts = self.facts;
         let mut q_ops: Vec<Op> = Vec::new();
         for k in 0..arity {
@@ -497,10 +439,23 @@ impl RelaxedTask {
                 original: op.original,
             });
         }
+        self.standing_for(relaxed_ops, facts, pre, add, members)
+    }
+
+    /// A task over this one's facts (and `facts - self.facts` new ones) whose operators
+    /// stand for this one's: `members` per operator, empty where it keeps its `original`.
+    fn standing_for(
+        &self,
+        ops: Vec<RelaxedOp>,
+        facts: usize,
+        pre: Rows,
+        add: Rows,
+        members: Rows,
+    ) -> RelaxedTask {
         RelaxedTask {
-            ops: relaxed_ops,
+            ops,
             facts,
-            atoms,
+            atoms: self.atoms,
             complements: self.complements.clone(),
             true_fact: self.true_fact,
             goal_fact: self.goal_fact,
@@ -520,14 +475,36 @@ impl RelaxedTask {
 #[cfg(test)]
 mod tests {
     use super::super::RelaxedTask;
-    use crate::ground::{clear, set, test, GroundTask, State};
+    use crate::ground::{GoalSpec, GroundTask, Operator, State};
     use crate::heuristics::HeuristicKind;
     use crate::prune::relevant_operators;
-    use crate::search::{search, SearchConfig, SearchKind};
+    use crate::search::{applicable, apply_into, is_goal, search, SearchConfig, SearchKind};
     use crate::world::EnvPlanner;
+    use foresight_schema::Environment;
     use foresight_world::home::{self, HomeSettings};
     use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
     use foresight_world::states;
+
+    /// `env` grounded, its random state `state_seed` and the goals of its tasks.
+    fn grounded(env: &Environment, state_seed: u64) -> (EnvPlanner, State, Vec<GoalSpec>) {
+        let mut planner = EnvPlanner::new(env).unwrap();
+        let state = states::random_state(env, state_seed).unwrap();
+        let init = planner.search_state(env, &state);
+        let goals = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| planner.goal(env, &t.task.goal).unwrap())
+            .collect();
+        (planner, init, goals)
+    }
+
+    /// State `s` after operator `op`.
+    fn after(s: &State, op: &Operator) -> State {
+        let mut out = State::new();
+        apply_into(s, op, &mut out);
+        out
+    }
 
     /// States reached by `steps` random applicable operators from `init`, one per step.
     fn random_walk(task: &GroundTask, init: &State, steps: usize, seed: u64) -> Vec<State> {
@@ -542,24 +519,15 @@ mod tests {
         let mut s = init.clone();
         let mut out = vec![s.clone()];
         for _ in 0..steps {
-            let applicable: Vec<_> = task
+            let now: Vec<_> = task
                 .operators
                 .iter()
-                .filter(|o| {
-                    o.pre_pos.iter().all(|&a| test(&s, a))
-                        && o.pre_neg.iter().all(|&a| !test(&s, a))
-                })
+                .filter(|o| applicable(o, &s))
                 .collect();
-            if applicable.is_empty() {
+            if now.is_empty() {
                 break;
             }
-            let op = applicable[next() as usize % applicable.len()];
-            for &d in &op.del {
-                clear(&mut s, d);
-            }
-            for &a in &op.add {
-                set(&mut s, a);
-            }
+            s = after(&s, now[next() as usize % now.len()]);
             out.push(s.clone());
         }
         out
@@ -576,15 +544,7 @@ mod tests {
         ];
         let (mut compared, mut smaller, mut lmcut_checked) = (0, 0, 0);
         for env in &envs {
-            let mut planner = EnvPlanner::new(env).unwrap();
-            let state = states::random_state(env, 11).unwrap();
-            let init = planner.search_state(env, &state);
-            let goals: Vec<_> = env
-                .tasks
-                .tasks
-                .iter()
-                .map(|t| planner.goal(env, &t.task.goal).unwrap())
-                .collect();
+            let (planner, init, goals) = grounded(env, 11);
             let task = &planner.task;
             let walk = random_walk(task, &init, 12, 5);
             for goal in goals.iter().take(12) {
@@ -631,15 +591,7 @@ mod tests {
     fn projection_keeps_hadd_and_ff_helpful_actions() {
         let env =
             restaurant::generate(9, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
-        let mut planner = EnvPlanner::new(&env).unwrap();
-        let state = states::random_state(&env, 3).unwrap();
-        let init = planner.search_state(&env, &state);
-        let goals: Vec<_> = env
-            .tasks
-            .tasks
-            .iter()
-            .map(|t| planner.goal(&env, &t.task.goal).unwrap())
-            .collect();
+        let (planner, init, goals) = grounded(&env, 3);
         let task = &planner.task;
         let walk = random_walk(task, &init, 10, 9);
         let (mut projected, mut helpful) = (0, 0);
@@ -661,9 +613,7 @@ mod tests {
                     eb.preferred.sort_unstable();
                     assert_eq!(pa, eb.preferred);
                     for &o in &eb.preferred {
-                        let op = &task.operators[o as usize];
-                        assert!(op.pre_pos.iter().all(|&x| test(s, x)));
-                        assert!(op.pre_neg.iter().all(|&x| !test(s, x)));
+                        assert!(applicable(&task.operators[o as usize], s));
                     }
                     helpful += eb.preferred.len();
                 }
@@ -678,15 +628,7 @@ mod tests {
     #[test]
     fn relaxation_without_load_counters_still_plans_homes() {
         let env = home::generate(4, HomeSettings { rooms: Some(4) }).unwrap();
-        let mut planner = EnvPlanner::new(&env).unwrap();
-        let state = states::random_state(&env, 2).unwrap();
-        let init = planner.search_state(&env, &state);
-        let goals: Vec<_> = env
-            .tasks
-            .tasks
-            .iter()
-            .map(|t| planner.goal(&env, &t.task.goal).unwrap())
-            .collect();
+        let (planner, init, goals) = grounded(&env, 2);
         let task = &planner.task;
         let ignores = vec!["load".to_string()];
         let walk = random_walk(task, &init, 8, 4);
@@ -707,9 +649,7 @@ mod tests {
             let mut ff = HeuristicKind::Ff.build(coarse);
             for s in &walk {
                 for &o in &ff.evaluate(s).preferred {
-                    let op = &task.operators[o as usize];
-                    assert!(op.pre_pos.iter().all(|&x| test(s, x)));
-                    assert!(op.pre_neg.iter().all(|&x| !test(s, x)));
+                    assert!(applicable(&task.operators[o as usize], s));
                     helpful += 1;
                 }
             }
@@ -728,21 +668,12 @@ mod tests {
             let mut total = 0;
             for &o in &plan {
                 let op = &task.operators[o as usize];
-                assert!(op.pre_pos.iter().all(|&x| test(&s, x)));
-                assert!(op.pre_neg.iter().all(|&x| !test(&s, x)));
-                for &d in &op.del {
-                    clear(&mut s, d);
-                }
-                for &a in &op.add {
-                    set(&mut s, a);
-                }
+                assert!(applicable(op, &s));
+                s = after(&s, op);
                 total += op.cost;
             }
             assert_eq!(total, cost);
-            assert!(goal
-                .clauses
-                .iter()
-                .any(|(p, n)| p.iter().all(|&a| test(&s, a)) && n.iter().all(|&a| !test(&s, a))));
+            assert!(is_goal(goal, &s));
         }
         assert!(helpful > 10, "{helpful}");
     }
