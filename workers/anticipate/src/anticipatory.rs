@@ -277,9 +277,10 @@ pub fn plan(
         .enumerate()
         .filter_map(|(i, add)| perturb(&planning.env, &myopic.end, add).map(|s| (i, s)))
         .collect();
+    // Every candidate end state is the myopic one with a little changed.
     let mut batch = vec![myopic.end.clone()];
     batch.extend(perturbed.iter().map(|(_, s)| s.clone()));
-    let scores = estimator.estimate(planning, &batch)?;
+    let scores = estimator.estimate_near(planning, &myopic.end, &batch)?;
     let myopic_estimate = scores[0];
     let survivors: Vec<usize> = perturbed
         .iter()
@@ -303,7 +304,7 @@ pub fn plan(
     let end_scores = if ends.is_empty() {
         Vec::new()
     } else {
-        estimator.estimate(planning, &ends)?
+        estimator.estimate_near(planning, &myopic.end, &ends)?
     };
     let mut best = (myopic.cost as f64 + myopic_estimate, None);
     for (k, (_, p)) in plans.iter().enumerate() {

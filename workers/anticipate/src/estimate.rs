@@ -2,6 +2,7 @@
 //! (native inference of a trained model) and the oracle (every task of the distribution
 //! planned from the state), behind one batched interface.
 use crate::planning::{PlanError, Planning};
+use foresight_gnn::{EncodedGraph, KeptPass, PassChange};
 use foresight_schema::State;
 use foresight_world::scene_graph::scene_graph;
 
@@ -16,17 +17,46 @@ pub trait CostEstimator {
         planning: &mut Planning,
         states: &[State],
     ) -> Result<Vec<f64>, PlanError>;
+
+    /// V̂_AP of each of `states`, which differ a little from `base` (annealing's proposal
+    /// from the current state, candidate end states around the myopic one). Estimators
+    /// that can reuse their work on `base` do; the values are [`CostEstimator::estimate`]'s.
+    fn estimate_near(
+        &mut self,
+        planning: &mut Planning,
+        base: &State,
+        states: &[State],
+    ) -> Result<Vec<f64>, PlanError> {
+        let _ = base;
+        self.estimate(planning, states)
+    }
 }
 
 /// The learned estimator: a model directory loaded by `foresight_gnn::Estimator`.
 pub struct Learned {
     model: foresight_gnn::Estimator,
+    /// The kept forward pass of the last base state [`CostEstimator::estimate_near`] saw.
+    kept: Option<(State, KeptPass)>,
+    /// The last state scored from that base, and its pass as a change to the kept one
+    /// (applied when that state becomes the base: an accepted proposal).
+    last: Option<(State, PassChange)>,
 }
 
 impl Learned {
     /// Wraps a loaded model.
     pub fn new(model: foresight_gnn::Estimator) -> Self {
-        Learned { model }
+        Learned {
+            model,
+            kept: None,
+            last: None,
+        }
+    }
+
+    fn encoded(&self, planning: &Planning, state: &State) -> Result<EncodedGraph, PlanError> {
+        self.model
+            .encoder()
+            .encode(&scene_graph(&planning.env, state))
+            .map_err(|e| PlanError::Estimator(e.to_string()))
     }
 }
 
@@ -47,6 +77,49 @@ impl CostEstimator for Learned {
         self.model
             .predict(&graphs)
             .map_err(|e| PlanError::Estimator(e.to_string()))
+    }
+
+    fn estimate_near(
+        &mut self,
+        planning: &mut Planning,
+        base: &State,
+        states: &[State],
+    ) -> Result<Vec<f64>, PlanError> {
+        // Any kept pass gives the right values (a change recomputes whatever differs); the
+        // states only choose which pass is likely nearest.
+        if self.kept.as_ref().is_none_or(|(s, _)| s != base) {
+            match self.last.take() {
+                Some((s, change)) if s == *base && self.kept.is_some() => {
+                    let (kept_state, kept) = self.kept.as_mut().expect("checked");
+                    kept.apply(change);
+                    *kept_state = s;
+                }
+                _ => {
+                    let graph = self.encoded(planning, base)?;
+                    self.kept = Some((base.clone(), self.model.keep_pass(graph)));
+                }
+            }
+        }
+        let mut values = Vec::with_capacity(states.len());
+        for state in states {
+            let graph = self.encoded(planning, state)?;
+            let (_, kept) = self.kept.as_ref().expect("set above");
+            let output = if graph.nodes() == kept.graph().nodes() {
+                let change = self
+                    .model
+                    .pass_change(kept, graph)
+                    .expect("same node count");
+                let output = change.output();
+                self.last = Some((state.clone(), change));
+                output
+            } else {
+                // Another environment's state: nothing to share.
+                self.last = None;
+                self.model.forward_graphs(std::slice::from_ref(&graph))[0]
+            };
+            values.push(self.model.denormalise(output));
+        }
+        Ok(values)
     }
 }
 

@@ -210,7 +210,9 @@ pub fn prepare(
             let e = match scored.get(&next) {
                 Some(&e) => e,
                 None => {
-                    let e = estimator.estimate(planning, std::slice::from_ref(&next))?[0];
+                    let e =
+                        estimator.estimate_near(planning, &current, std::slice::from_ref(&next))?
+                            [0];
                     scored.insert(next.clone(), e);
                     e
                 }

@@ -5,12 +5,15 @@
 //! once (a name embedding is a fixed input), BatchNorm is reduced to a per-channel scale and
 //! shift, and each layer's query/key/value/skip weights are fused into one matrix, so a
 //! forward pass is one matrix product per layer plus the per-edge attention.
-use crate::features::{EncodedGraph, Encoder, GraphBatch};
+use crate::features::{EncodedGraph, Encoder, FeatureLayout, GraphBatch, Normaliser};
 use crate::packed::{general_multiply_add, PackedMatrix};
-use crate::spec::{ModelSpec, VOCABULARY_TENSOR, WEIGHTS_FILE};
+use crate::spec::{
+    Architecture, EmbeddingSpec, FeatureSpec, ModelSpec, MODEL_FORMAT, MODEL_FORMAT_VERSION,
+    VOCABULARY_TENSOR, WEIGHTS_FILE,
+};
 use crate::vocab::f32_values;
 use crate::GnnError;
-use foresight_schema::SceneGraph;
+use foresight_schema::{Domain, SceneGraph};
 use safetensors::tensor::{Dtype, SafeTensors};
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
@@ -227,6 +230,77 @@ impl Estimator {
         })
     }
 
+    /// A model of the reference architecture with `hidden` widths and random weights over
+    /// `vocabulary` (random embeddings too), drawn from `seed`: for tests and benchmarks of
+    /// inference, whose results do not depend on what was learned.
+    pub fn random(
+        domain: Domain,
+        layout: FeatureLayout,
+        vocabulary: Vec<String>,
+        hidden: Vec<usize>,
+        seed: u64,
+    ) -> Self {
+        let arch = Architecture::transformer_conv(layout.input_dim(), hidden);
+        let embedding = EmbeddingSpec {
+            model: "random".into(),
+            dim: layout.embedding_dim,
+            script: "none".into(),
+            table_sha256: String::new(),
+        };
+        // SplitMix64: uniform values in [-0.3, 0.3), variances in [0.5, 1.5).
+        let mut state = seed;
+        let mut uniform = move || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut shapes = arch.tensor_shapes();
+        shapes.push((
+            VOCABULARY_TENSOR.into(),
+            vec![vocabulary.len(), layout.embedding_dim],
+        ));
+        let tensors = shapes
+            .into_iter()
+            .map(|(name, shape)| {
+                let len: usize = shape.iter().product();
+                let values = (0..len)
+                    .map(|_| match name.ends_with("running_var") {
+                        true => 0.5 + uniform(),
+                        false => 0.6 * uniform() - 0.3,
+                    })
+                    .collect();
+                (name, (shape, values))
+            })
+            .collect();
+        let spec = ModelSpec {
+            format: MODEL_FORMAT.into(),
+            format_version: MODEL_FORMAT_VERSION,
+            architecture: arch,
+            features: FeatureSpec::new(domain, embedding, layout),
+            vocabulary,
+            normaliser: Normaliser {
+                position_mean: [20.0, 20.0],
+                position_std: [10.0, 10.0],
+                label_mean: 300.0,
+                label_std: 100.0,
+            },
+            training: serde_json::Value::Null,
+            data: Vec::new(),
+            metrics: serde_json::Value::Null,
+            parent: None,
+            weights_sha256: String::new(),
+            created_by: "Estimator::random".into(),
+        };
+        let path = PathBuf::from("random");
+        let weights = WeightFile {
+            tensors,
+            path: path.join(WEIGHTS_FILE),
+        };
+        Self::from_parts(spec, weights, &path).expect("the shapes are the spec's own")
+    }
+
     /// The model's description.
     pub fn spec(&self) -> &ModelSpec {
         &self.spec
@@ -286,107 +360,217 @@ impl Estimator {
 
     /// The network's raw (normalised) outputs for a batch, one per graph.
     pub fn forward(&self, batch: &GraphBatch) -> Vec<f32> {
-        let n = batch.nodes();
-        // Edges grouped by target (counting sort), for the per-target softmax.
+        let in_edges = InEdges::new(batch.nodes(), &batch.targets);
+        let edges = EdgeList {
+            sources: &batch.sources,
+            edge_attr: &batch.edge_attr,
+            in_edges: &in_edges,
+        };
+        let x = self.layers_through(&batch.names, &batch.rest, &edges, |_, _, _| {});
+        let last = self.last_width();
+        let mut sums = vec![0f32; batch.graphs * last];
+        for (i, &g) in batch.graph_of_node.iter().enumerate() {
+            let row = &mut sums[g as usize * last..(g as usize + 1) * last];
+            for (acc, v) in row.iter_mut().zip(&x[i * last..(i + 1) * last]) {
+                *acc += v;
+            }
+        }
+        (0..batch.graphs)
+            .map(|g| self.head_of(&sums[g * last..(g + 1) * last], batch.node_counts[g]))
+            .collect()
+    }
+
+    /// Width of the last layer's node outputs.
+    pub(crate) fn last_width(&self) -> usize {
+        self.layers.last().map_or(0, |l| l.out)
+    }
+
+    /// Number of conv layers.
+    pub(crate) fn layer_count(&self) -> usize {
+        self.layers.len()
+    }
+
+    /// Width of layer `l`'s projections (query | key | value | skip) and of its outputs.
+    pub(crate) fn layer_widths(&self, l: usize) -> (usize, usize) {
+        (4 * self.layers[l].out, self.layers[l].out)
+    }
+
+    /// A label in cost units from a raw output.
+    pub fn denormalise(&self, output: f32) -> f64 {
+        self.spec.normaliser.denormalise_label(output)
+    }
+
+    /// Every layer over all nodes; `keep(l, projections, outputs)` sees each layer's rows
+    /// before they are dropped. Returns the last layer's outputs.
+    pub(crate) fn layers_through(
+        &self,
+        names: &[u32],
+        rest: &[f32],
+        edges: &EdgeList,
+        mut keep: impl FnMut(usize, &[f32], &[f32]),
+    ) -> Vec<f32> {
+        let n = names.len();
+        let mut x: Vec<f32> = Vec::new();
+        let mut scores: Vec<f32> = Vec::new();
+        for (l, layer) in self.layers.iter().enumerate() {
+            let (o, w4) = (layer.out, 4 * layer.out);
+            let mut p: Vec<f32> = Vec::with_capacity(n * w4);
+            if l == 0 {
+                self.project_first(names, rest, &mut p);
+            } else {
+                self.project(l, n, &x, &mut p);
+            }
+            let mut next = vec![0f32; n * o];
+            for (i, out) in next.chunks_exact_mut(o).enumerate() {
+                self.node_output(l, i, edges, |j| &p[j * w4..(j + 1) * w4], &mut scores, out);
+            }
+            keep(l, &p, &next);
+            x = next;
+        }
+        x
+    }
+
+    /// Appends layer 0's projections of nodes with these names and inputs after the
+    /// embedding (each row starts as its word's projections, written once rather than
+    /// zeroed first: a house's first layer is 700 KB).
+    pub(crate) fn project_first(&self, names: &[u32], rest: &[f32], p: &mut Vec<f32>) {
+        let layer = &self.layers[0];
+        let w4 = 4 * layer.out;
+        let at = p.len();
+        for &name in names {
+            let row = name as usize * w4;
+            p.extend_from_slice(&self.word_projections[row..row + w4]);
+        }
+        layer.weights.multiply_add(names.len(), rest, &mut p[at..]);
+    }
+
+    /// Appends layer `l`'s (> 0) projections of `m` rows of the previous layer's outputs.
+    pub(crate) fn project(&self, l: usize, m: usize, inputs: &[f32], p: &mut Vec<f32>) {
+        let layer = &self.layers[l];
+        let at = p.len();
+        for _ in 0..m {
+            p.extend_from_slice(&layer.bias);
+        }
+        layer.weights.multiply_add(m, inputs, &mut p[at..]);
+    }
+
+    /// Node `i`'s output of layer `l` into `out` (zeroed): attention over its in-edges,
+    /// the skip connection, BatchNorm and LeakyReLU. `projections(j)` is node `j`'s row of
+    /// this layer's projections.
+    pub(crate) fn node_output<'p>(
+        &self,
+        l: usize,
+        i: usize,
+        edges: &EdgeList,
+        projections: impl Fn(usize) -> &'p [f32],
+        scores: &mut Vec<f32>,
+        out: &mut [f32],
+    ) {
+        let layer = &self.layers[l];
+        let o = layer.out;
+        let inv_sqrt = 1.0 / (o as f32).sqrt();
+        let own = projections(i);
+        let q = &own[..o];
+        let incoming = edges.of(i);
+        if !incoming.is_empty() {
+            let q_edge = dot(q, &layer.edge);
+            scores.clear();
+            let mut max = f32::NEG_INFINITY;
+            for &e in incoming {
+                let j = edges.sources[e] as usize;
+                let k = &projections(j)[o..2 * o];
+                let s = (dot(q, k) + edges.edge_attr[e] * q_edge) * inv_sqrt;
+                max = max.max(s);
+                scores.push(s);
+            }
+            let mut total = 0f32;
+            for s in scores.iter_mut() {
+                *s = (*s - max).exp();
+                total += *s;
+            }
+            let mut edge_weight = 0f32;
+            for (&e, &s) in incoming.iter().zip(scores.iter()) {
+                let alpha = s / total;
+                let j = edges.sources[e] as usize;
+                let v = &projections(j)[2 * o..3 * o];
+                for (acc, vv) in out.iter_mut().zip(v) {
+                    *acc += alpha * vv;
+                }
+                edge_weight += alpha * edges.edge_attr[e];
+            }
+            for (acc, we) in out.iter_mut().zip(&layer.edge) {
+                *acc += edge_weight * we;
+            }
+        }
+        let skip = &own[3 * o..4 * o];
+        // Zipped slices, not indices: without bounds checks the loop vectorises.
+        let slope = self.negative_slope;
+        for (((out, skip), scale), shift) in
+            out.iter_mut().zip(skip).zip(&layer.scale).zip(&layer.shift)
+        {
+            let y = (*out + skip) * scale + shift;
+            *out = if y >= 0.0 { y } else { y * slope };
+        }
+    }
+
+    /// The head's raw output for one graph from the sum of its last-layer node rows
+    /// (mean | sum readout).
+    pub(crate) fn head_of(&self, sum: &[f32], nodes: u32) -> f32 {
+        let count = nodes.max(1) as f32;
+        let last = sum.len();
+        let pooled = sum.iter().map(|s| s / count).chain(sum.iter().copied());
+        pooled
+            .zip(&self.head[..2 * last])
+            .map(|(a, b)| a * b)
+            .sum::<f32>()
+            + self.head_bias
+    }
+}
+
+/// A graph's edges by target: `order[start[i]..start[i + 1]]` are node `i`'s in-edges, in
+/// edge order (a counting sort), for the per-target softmax.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct InEdges {
+    start: Vec<usize>,
+    order: Vec<usize>,
+}
+
+impl InEdges {
+    /// The grouping of edges with these targets over `n` nodes.
+    pub(crate) fn new(n: usize, targets: &[u32]) -> Self {
         let mut start = vec![0usize; n + 1];
-        for &t in &batch.targets {
+        for &t in targets {
             start[t as usize + 1] += 1;
         }
         for i in 0..n {
             start[i + 1] += start[i];
         }
         let mut fill = start.clone();
-        let mut order = vec![0usize; batch.targets.len()];
-        for (e, &t) in batch.targets.iter().enumerate() {
+        let mut order = vec![0usize; targets.len()];
+        for (e, &t) in targets.iter().enumerate() {
             order[fill[t as usize]] = e;
             fill[t as usize] += 1;
         }
-        let mut x: Vec<f32> = Vec::new();
-        let mut scores: Vec<f32> = Vec::new();
-        for (l, layer) in self.layers.iter().enumerate() {
-            let o = layer.out;
-            let w4 = 4 * o;
-            // Each row starts as its word's projections (layer 0) or the biases, written once
-            // (not zeroed first: a house's first layer is 700 KB).
-            let mut p: Vec<f32> = Vec::with_capacity(n * w4);
-            if l == 0 {
-                for &name in &batch.names {
-                    let row = name as usize * w4;
-                    p.extend_from_slice(&self.word_projections[row..row + w4]);
-                }
-                layer.weights.multiply_add(n, &batch.rest, &mut p);
-            } else {
-                for _ in 0..n {
-                    p.extend_from_slice(&layer.bias);
-                }
-                layer.weights.multiply_add(n, &x, &mut p);
-            }
-            let inv_sqrt = 1.0 / (o as f32).sqrt();
-            let mut next = vec![0f32; n * o];
-            for i in 0..n {
-                let q = &p[i * w4..i * w4 + o];
-                let edges = &order[start[i]..start[i + 1]];
-                let out = &mut next[i * o..(i + 1) * o];
-                if !edges.is_empty() {
-                    let q_edge = dot(q, &layer.edge);
-                    scores.clear();
-                    let mut max = f32::NEG_INFINITY;
-                    for &e in edges {
-                        let j = batch.sources[e] as usize;
-                        let k = &p[j * w4 + o..j * w4 + 2 * o];
-                        let s = (dot(q, k) + batch.edge_attr[e] * q_edge) * inv_sqrt;
-                        max = max.max(s);
-                        scores.push(s);
-                    }
-                    let mut total = 0f32;
-                    for s in scores.iter_mut() {
-                        *s = (*s - max).exp();
-                        total += *s;
-                    }
-                    let mut edge_weight = 0f32;
-                    for (&e, &s) in edges.iter().zip(&scores) {
-                        let alpha = s / total;
-                        let j = batch.sources[e] as usize;
-                        let v = &p[j * w4 + 2 * o..j * w4 + 3 * o];
-                        for (acc, vv) in out.iter_mut().zip(v) {
-                            *acc += alpha * vv;
-                        }
-                        edge_weight += alpha * batch.edge_attr[e];
-                    }
-                    for (acc, we) in out.iter_mut().zip(&layer.edge) {
-                        *acc += edge_weight * we;
-                    }
-                }
-                let skip = &p[i * w4 + 3 * o..(i + 1) * w4];
-                // Zipped slices, not indices: without bounds checks the loop vectorises.
-                let slope = self.negative_slope;
-                for (((out, skip), scale), shift) in
-                    out.iter_mut().zip(skip).zip(&layer.scale).zip(&layer.shift)
-                {
-                    let y = (*out + skip) * scale + shift;
-                    *out = if y >= 0.0 { y } else { y * slope };
-                }
-            }
-            x = next;
-        }
-        let last = self.layers.last().map_or(0, |l| l.out);
-        let mut pooled = vec![0f32; batch.graphs * 2 * last];
-        for (i, &g) in batch.graph_of_node.iter().enumerate() {
-            let row = &mut pooled[g as usize * 2 * last..(g as usize + 1) * 2 * last];
-            for c in 0..last {
-                row[last + c] += x[i * last + c];
-            }
-        }
-        (0..batch.graphs)
-            .map(|g| {
-                let row = &mut pooled[g * 2 * last..(g + 1) * 2 * last];
-                let count = batch.node_counts[g].max(1) as f32;
-                for c in 0..last {
-                    row[c] = row[last + c] / count;
-                }
-                row.iter().zip(&self.head).map(|(a, b)| a * b).sum::<f32>() + self.head_bias
-            })
-            .collect()
+        InEdges { start, order }
+    }
+
+    /// Node `i`'s in-edges.
+    pub(crate) fn of(&self, i: usize) -> &[usize] {
+        &self.order[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// What a layer reads of a graph's edges.
+pub(crate) struct EdgeList<'a> {
+    pub(crate) sources: &'a [u32],
+    pub(crate) edge_attr: &'a [f32],
+    pub(crate) in_edges: &'a InEdges,
+}
+
+impl EdgeList<'_> {
+    /// Node `i`'s in-edges.
+    fn of(&self, i: usize) -> &[usize] {
+        self.in_edges.of(i)
     }
 }
 
