@@ -149,7 +149,7 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
 }
 
 #[test]
-fn lazy_evaluation_is_passed_to_the_workers_and_recorded() {
+fn lazy_evaluation_and_the_candidate_budget_are_passed_on_and_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, lazy: bool| {
         let out = dir.path().join(name);
@@ -159,6 +159,7 @@ fn lazy_evaluation_is_passed_to_the_workers_and_recorded() {
         args[8] = "myopic".into();
         if lazy {
             args.push("--lazy".into());
+            args.extend(["--candidate-expansions".into(), "300".into()]);
         }
         let r = foresight(args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -166,6 +167,8 @@ fn lazy_evaluation_is_passed_to_the_workers_and_recorded() {
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                 .unwrap();
         assert_eq!(summary["planner"]["lazy"], lazy);
+        let budget = if lazy { 300 } else { 2000 };
+        assert_eq!(summary["planner"]["candidate_expansions"], budget);
         rows(&out.join("executions.parquet"))
     };
     let (eager, lazy) = (run("eager", false), run("lazy", true));
@@ -213,6 +216,17 @@ fn eval_refuses_bad_flags_and_missing_models() {
     ]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("psychic"), "{e}");
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "restaurant",
+        "--candidate-expansions",
+        "0",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("--candidate-expansions"), "{e}");
     let (c, _) = code(&[
         "eval",
         "--domain",

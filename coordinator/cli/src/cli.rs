@@ -155,6 +155,10 @@ pub struct EvalArgs {
     /// Simulated-annealing steps of each preparation.
     #[arg(long, default_value_t = 5000)]
     pub prep_steps: usize,
+    /// Expansions each anticipatory candidate's search gets before it is dropped.
+    #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub candidate_expansions: u64,
     /// Planner time limit per plan, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub timeout: f64,

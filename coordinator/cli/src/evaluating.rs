@@ -61,6 +61,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
         sequence: SequenceSettings {
             anticipatory: AnticipatorySettings {
                 samples: a.samples,
+                candidate_expansions: a.candidate_expansions,
                 ..Default::default()
             },
             prepare: PrepareSettings {
