@@ -4,12 +4,13 @@
 use crate::anticipatory::{self, AnticipatorySettings};
 use crate::estimate::CostEstimator;
 use crate::planning::{PlanError, Planning};
-use crate::prepare::{prepare, PrepareSettings};
+use crate::prepare::{prepare, Preparation, PrepareSettings};
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{SearchConfig, SearchKind};
 use foresight_schema::{Environment, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
 use std::time::Instant;
 
 /// The approaches compared (the paper's four plus the oracle).
@@ -200,12 +201,21 @@ pub fn run_environment(
     .map_err(|e| e.to_string())?;
     let tasks = task_sequence(&planning, job.seq_len, job.tasks_seed);
     let mut learned = model.cloned().map(crate::Learned::new);
+    let mut memo = PreparationMemo::default();
     let mut all = Vec::new();
     for &a in &job.approaches {
         let est = learned.as_mut().map(|l| l as &mut dyn CostEstimator);
         all.extend(
-            run_sequence(&mut planning, est, a, &initial, &tasks, &job.settings)
-                .map_err(|e| format!("{}: {e}", a.as_str()))?,
+            run_sequence_sharing(
+                &mut planning,
+                est,
+                a,
+                &initial,
+                &tasks,
+                &job.settings,
+                &mut memo,
+            )
+            .map_err(|e| format!("{}: {e}", a.as_str()))?,
         );
         after_each();
     }
@@ -222,6 +232,42 @@ pub fn run_sequence(
     tasks: &[usize],
     settings: &SequenceSettings,
 ) -> Result<Vec<Execution>, PlanError> {
+    let mut memo = PreparationMemo::default();
+    run_sequence_sharing(
+        planning, learned, approach, initial, tasks, settings, &mut memo,
+    )
+}
+
+/// Preparations already made in one environment, by sequence index and state. The two
+/// preparation approaches prepare the same state at the same index for as long as their
+/// sequences agree (anticipation often keeps the myopic plan: in the homes evaluation their
+/// costs differ by 0.03%), and a preparation is determined by the two (its seed is the
+/// index's, the estimator is deterministic), so the second approach looks it up.
+#[derive(Debug, Default)]
+pub struct PreparationMemo {
+    done: HashMap<(usize, State), (Preparation, f64)>,
+    reused: usize,
+}
+
+impl PreparationMemo {
+    /// Preparations looked up instead of made so far.
+    pub fn reused(&self) -> usize {
+        self.reused
+    }
+}
+
+/// [`run_sequence`] with preparations shared through `memo` (one per environment and
+/// estimator). A reused preparation's time is counted in the execution's `planning_ms` as
+/// when it was made, so that each approach's planning time stays its own.
+pub fn run_sequence_sharing(
+    planning: &mut Planning,
+    learned: Option<&mut dyn CostEstimator>,
+    approach: Approach,
+    initial: &State,
+    tasks: &[usize],
+    settings: &SequenceSettings,
+    memo: &mut PreparationMemo,
+) -> Result<Vec<Execution>, PlanError> {
     let mut oracle = crate::estimate::Oracle;
     let mut learned = learned;
     let mut state = initial.clone();
@@ -230,13 +276,27 @@ pub fn run_sequence(
         let start = Instant::now();
         let mut prep_cost = 0;
         let mut prep_complete = None;
+        let mut reused_ms = 0.0;
         if matches!(approach, Approach::PrepMyopic | Approach::PrepAnticipatory) {
             let est = learned
                 .as_deref_mut()
                 .ok_or_else(|| PlanError::Estimator("preparation needs a model".into()))?;
-            let mut ps = settings.prepare.clone();
-            ps.seed ^= k as u64;
-            let prep = prepare(planning, est, &state, &ps)?;
+            let key = (k, state.clone());
+            let prep = match memo.done.get(&key) {
+                Some((prep, ms)) => {
+                    memo.reused += 1;
+                    reused_ms = *ms;
+                    prep.clone()
+                }
+                None => {
+                    let mut ps = settings.prepare.clone();
+                    ps.seed ^= k as u64;
+                    let prep = prepare(planning, est, &state, &ps)?;
+                    let ms = start.elapsed().as_secs_f64() * 1e3;
+                    memo.done.insert(key, (prep.clone(), ms));
+                    prep
+                }
+            };
             prep_cost = prep.plan.cost;
             prep_complete = Some(prep.complete);
             state = prep.plan.end;
@@ -264,7 +324,7 @@ pub fn run_sequence(
             cost: plan.cost,
             prep_cost,
             prep_complete,
-            planning_ms: start.elapsed().as_secs_f64() * 1e3,
+            planning_ms: start.elapsed().as_secs_f64() * 1e3 + reused_ms,
             candidates,
             planned,
         });

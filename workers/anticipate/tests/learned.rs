@@ -129,3 +129,66 @@ fn scores_near_any_base_are_full_pass_scores() {
         }
     }
 }
+
+/// The preparation approaches share preparations of the same state at the same index
+/// (`PreparationMemo`), with executions equal to those of each approach run alone.
+#[test]
+fn shared_preparations_change_no_execution() {
+    use foresight_anticipate::evaluate::{
+        run_sequence, run_sequence_sharing, task_sequence, Approach, PreparationMemo,
+        SequenceSettings,
+    };
+    let mut p = planning(4, 3);
+    let initial = states::random_state(&p.env, 2).unwrap();
+    let tasks = task_sequence(&p, 3, 9);
+    let settings = SequenceSettings {
+        anticipatory: AnticipatorySettings {
+            samples: 20,
+            ..Default::default()
+        },
+        prepare: PrepareSettings {
+            steps: 150,
+            ..Default::default()
+        },
+    };
+    // The two approaches from one state, then one of them from another state (whose
+    // preparations must not be taken for the first state's).
+    let other = states::random_state(&p.env, 3).unwrap();
+    let runs = [
+        (Approach::PrepMyopic, &initial),
+        (Approach::PrepAnticipatory, &initial),
+        (Approach::PrepMyopic, &other),
+    ];
+    let mut est = Learned::new(model());
+    let mut memo = PreparationMemo::default();
+    let mut shared = Vec::new();
+    for (a, start) in runs {
+        let run = run_sequence_sharing(
+            &mut p,
+            Some(&mut est),
+            a,
+            start,
+            &tasks,
+            &settings,
+            &mut memo,
+        );
+        shared.extend(run.unwrap());
+    }
+    // Index 0 starts from the same state in the first two.
+    assert!(memo.reused() >= 1);
+    let mut alone = Vec::new();
+    for (a, start) in runs {
+        let mut fresh = Learned::new(model());
+        alone.extend(run_sequence(&mut p, Some(&mut fresh), a, start, &tasks, &settings).unwrap());
+    }
+    let without_time = |x: &[foresight_anticipate::evaluate::Execution]| {
+        x.iter()
+            .map(|e| {
+                let mut e = e.clone();
+                e.planning_ms = 0.0;
+                e
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(without_time(&shared), without_time(&alone));
+}
