@@ -77,6 +77,7 @@ pub fn plan(a: PlanArgs) -> Outcome {
         prune_objects: !a.no_pruning,
         lazy: a.lazy,
         relaxation_ignores: Vec::new(),
+        relaxation_spares: Vec::new(),
     };
     let portfolio = a.heuristic == HeuristicArg::Auto && a.search == SearchArg::Astar;
     let (outcome, stats) = if portfolio {

@@ -60,6 +60,8 @@ pub struct Planning {
     config: SearchConfig,
     portfolio: bool,
     robot_atoms: Vec<(Location, Option<u32>)>,
+    /// Each container's object in the grounded task.
+    container_objects: Vec<Option<u32>>,
 }
 
 impl Planning {
@@ -85,6 +87,11 @@ impl Planning {
                 (l, planner.fact_atom_of("robot-at", &[&id]))
             })
             .collect();
+        let container_objects = env
+            .containers
+            .iter()
+            .map(|c| planner.object_of(&c.id))
+            .collect();
         Ok(Planning {
             env,
             planner,
@@ -93,6 +100,7 @@ impl Planning {
             config,
             portfolio,
             robot_atoms,
+            container_objects,
         })
     }
 
@@ -148,9 +156,10 @@ impl Planning {
         expansions: Option<u64>,
     ) -> Result<Plan, PlanError> {
         let init = self.planner.search_state(&self.env, state);
+        let spares = self.full_containers_of(state, goal);
         let task = &self.planner.task;
         // A budget tightens the expansion limit and gives FF half of it (else FF's usual share).
-        let (config, ff_expansions) = match expansions {
+        let (mut config, ff_expansions) = match expansions {
             None => (Cow::Borrowed(&self.config), FF_FALLBACK_EXPANSIONS),
             Some(budget) => {
                 let limit = self
@@ -164,6 +173,9 @@ impl Planning {
                 (Cow::Owned(config), budget / 2)
             }
         };
+        if !spares.is_empty() {
+            config.to_mut().relaxation_spares = spares;
+        }
         let (outcome, stats) = if self.portfolio {
             optimal_portfolio(task, &init, goal, &config)
         } else {
@@ -197,6 +209,31 @@ impl Planning {
         }
     }
 
+    /// The task objects of the containers `goal` names that are full in `state`, ascending,
+    /// when FF's relaxation leaves predicates out (homes' load counters): without their
+    /// counters FF cannot see that such a container must be emptied before anything goes in.
+    fn full_containers_of(&self, state: &State, goal: &GoalSpec) -> Vec<u32> {
+        if self.config.relaxation_ignores.is_empty() {
+            return Vec::new();
+        }
+        let named = goal.objects(&self.planner.task);
+        let mut out: Vec<u32> = self
+            .env
+            .containers
+            .iter()
+            .enumerate()
+            .filter(|(c, container)| {
+                container
+                    .capacity
+                    .is_some_and(|cap| state.load_of(*c) >= cap as usize)
+            })
+            .filter_map(|(c, _)| self.container_objects[c])
+            .filter(|o| named.binary_search(o).is_ok())
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
     fn robot_location(&self, bits: &[u64]) -> Location {
         self.robot_atoms
             .iter()
@@ -227,5 +264,82 @@ impl Planning {
                     .operator_text(&self.planner.task.operators[o as usize])
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foresight_schema::{Atom, ObjectLocation};
+
+    /// A full container the goal names is spared when FF leaves the load counters out; an
+    /// empty one, a goal without it, or the full relaxation spare nothing.
+    #[test]
+    fn full_goal_containers_are_spared() {
+        let env = foresight_world::home::generate(
+            3,
+            foresight_world::home::HomeSettings { rooms: Some(4) },
+        )
+        .unwrap();
+        let mut state = foresight_world::states::random_state(&env, 1).unwrap();
+        // A container that more objects may go to than it holds.
+        let (c, cap) = (0..env.containers.len())
+            .filter_map(|c| env.containers[c].capacity.map(|cap| (c, cap as usize)))
+            .find(|&(c, cap)| {
+                env.objects
+                    .iter()
+                    .filter(|o| o.allowed_containers.contains(&c))
+                    .count()
+                    > cap
+            })
+            .expect("a container more objects may go to than it holds");
+        let allowed: Vec<usize> = (0..env.objects.len())
+            .filter(|&o| env.objects[o].allowed_containers.contains(&c))
+            .collect();
+        // Exactly `cap` objects in c: the first `cap` it allows; the rest somewhere else.
+        for (k, &o) in allowed.iter().enumerate() {
+            let elsewhere = env.objects[o].allowed_containers.iter().find(|&&d| d != c);
+            state.objects[o].location = match (k < cap, elsewhere) {
+                (true, _) => ObjectLocation::In(c),
+                (false, Some(&d)) => ObjectLocation::In(d),
+                (false, None) => continue,
+            };
+        }
+        assert_eq!(state.load_of(c), cap);
+        let outsider = allowed[cap];
+        let config = |ignores: Vec<String>| SearchConfig {
+            relaxation_ignores: ignores,
+            ..SearchConfig::default()
+        };
+        let mut planning = Planning::new(env.clone(), config(vec!["load".into()]), false).unwrap();
+        let to = |o: usize, d: usize| {
+            Goal::Atom(Atom::At {
+                object: env.objects[o].id.clone(),
+                container: env.containers[d].id.clone(),
+            })
+        };
+        let into_c = planning.planner.goal(&env, &to(outsider, c)).unwrap();
+        let spared = planning.full_containers_of(&state, &into_c);
+        assert_eq!(spared, vec![planning.container_objects[c].unwrap()]);
+        // Not full any more: nothing spared.
+        let mut roomy = state.clone();
+        roomy.objects[allowed[0]].location = ObjectLocation::Held;
+        roomy.holding = Some(allowed[0]);
+        assert!(planning.full_containers_of(&roomy, &into_c).is_empty());
+        // A goal elsewhere, or the full relaxation: nothing spared.
+        let d = *env.objects[outsider]
+            .allowed_containers
+            .iter()
+            .find(|&&d| d != c)
+            .unwrap();
+        let elsewhere = planning.planner.goal(&env, &to(outsider, d)).unwrap();
+        assert!(
+            planning.full_containers_of(&state, &elsewhere).is_empty() || {
+                // (unless that container is full too)
+                state.load_of(d) >= env.containers[d].capacity.unwrap_or(u32::MAX) as usize
+            }
+        );
+        let full = Planning::new(env.clone(), config(Vec::new()), false).unwrap();
+        assert!(full.full_containers_of(&state, &into_c).is_empty());
     }
 }

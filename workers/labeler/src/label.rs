@@ -38,6 +38,7 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         prune_objects: p.prune_objects,
         lazy: p.lazy,
         relaxation_ignores: Vec::new(),
+        relaxation_spares: Vec::new(),
     };
     (config, p.heuristic == "auto" && kind == SearchKind::Astar)
 }

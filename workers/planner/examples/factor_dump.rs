@@ -37,7 +37,7 @@ fn main() {
     );
     if task.atoms.iter().any(|(p, _)| p == "load") {
         let t = Instant::now();
-        let coarse = relaxed.without_predicates(&task, &["load".to_string()]);
+        let coarse = relaxed.without_predicates(&task, &["load".to_string()], &[]);
         println!(
             "without load counters: {} operators ({:?})",
             coarse.ops.len(),

@@ -50,6 +50,21 @@ pub struct GoalSpec {
     pub clauses: Vec<(Vec<AtomId>, Vec<AtomId>)>,
 }
 
+impl GoalSpec {
+    /// The objects its atoms name, ascending.
+    pub fn objects(&self, task: &GroundTask) -> Vec<u32> {
+        let mut out: Vec<u32> = self
+            .clauses
+            .iter()
+            .flat_map(|(pos, neg)| pos.iter().chain(neg))
+            .flat_map(|&a| task.atoms[a as usize].1.iter().copied())
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}
+
 /// A state: one bit per fluent atom.
 pub type State = Vec<u64>;
 

@@ -49,6 +49,10 @@ pub struct SearchConfig {
     /// operators and guide little (homes' load counters); the plans are as valid, their cost
     /// may differ. hmax and LM-cut ignore it.
     pub relaxation_ignores: Vec<String>,
+    /// Objects (task indices, ascending) whose atoms of `relaxation_ignores` stay in the
+    /// relaxation: homes spare the full containers a goal names, so that FF sees they must
+    /// be emptied first.
+    pub relaxation_spares: Vec<u32>,
 }
 
 impl Default for SearchConfig {
@@ -63,6 +67,7 @@ impl Default for SearchConfig {
             prune_objects: true,
             lazy: false,
             relaxation_ignores: Vec::new(),
+            relaxation_spares: Vec::new(),
         }
     }
 }
@@ -147,7 +152,8 @@ pub fn search_with_work_limit(
     if matches!(config.heuristic, HeuristicKind::Ff | HeuristicKind::Hadd)
         && !config.relaxation_ignores.is_empty()
     {
-        relaxed = relaxed.without_predicates(task, &config.relaxation_ignores);
+        relaxed =
+            relaxed.without_predicates(task, &config.relaxation_ignores, &config.relaxation_spares);
     }
     let mut h: Box<dyn Heuristic> = config.heuristic.build_projecting(relaxed, task);
     // Every operator kept (homes): the task's shared generator; otherwise one for the rest.
@@ -754,6 +760,7 @@ pub fn optimal_portfolio(
         prune_objects: config.prune_objects,
         lazy: false,
         relaxation_ignores: Vec::new(),
+        relaxation_spares: Vec::new(),
     };
     let (outcome, mut stats) =
         search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
@@ -775,6 +782,7 @@ pub fn optimal_portfolio(
         prune_objects: config.prune_objects,
         lazy: false,
         relaxation_ignores: Vec::new(),
+        relaxation_spares: Vec::new(),
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

@@ -80,6 +80,12 @@ impl EnvPlanner {
         Ok(self.task.goal(&condition)?)
     }
 
+    /// The task's index of the object an environment id names.
+    pub fn object_of(&mut self, id: &str) -> Option<u32> {
+        let name = self.names.name(id);
+        self.object_index.get(&name).copied()
+    }
+
     /// The atom of a fluent fact such as `robot-at` of a location id, if grounding produced
     /// it (arguments are environment ids).
     pub fn fact_atom_of(&mut self, predicate: &str, ids: &[&str]) -> Option<crate::ground::AtomId> {

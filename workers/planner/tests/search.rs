@@ -341,3 +341,62 @@ fn work_limits_are_deterministic() {
     let (y, sy) = optimal_portfolio(&task, &init, &goal, &with_time(3600));
     assert_eq!((x, sx.expanded), (y, sy.expanded));
 }
+
+/// Homes' load counters left out of FF's relaxation, except a spared container's: placing an
+/// item on a full table (capacity 1 here) needs the table emptied first. Without the table's
+/// counters FF's estimate misses that; with them spared it counts the pick, and the plan
+/// found (with the real operators either way) validates.
+#[test]
+fn spared_load_counters_show_ff_a_full_goal_container() {
+    let problem = "(define (problem full-table) (:domain home)
+      (:objects start - location table shelf floor - container a b - item n0 n1 - count)
+      (:init (robot-at start) (hand-free) (next n0 n1)
+        (at a table) (load table n1) (at b shelf) (load shelf n1) (load floor n0)
+        (allowed a table) (allowed a shelf) (allowed a floor)
+        (allowed b table) (allowed b shelf) (allowed b floor)
+        (= (distance start table) 10) (= (distance start shelf) 10) (= (distance start floor) 10)
+        (= (distance table start) 10) (= (distance shelf start) 10) (= (distance floor start) 10)
+        (= (distance table shelf) 20) (= (distance shelf table) 20)
+        (= (distance table floor) 5) (= (distance floor table) 5)
+        (= (distance shelf floor) 20) (= (distance floor shelf) 20)
+        (= (total-cost) 0))
+      (:goal (at b table)) (:metric minimize (total-cost)))";
+    let domain = parse_domain("home.pddl", foresight_planner::problem::HOME_DOMAIN).unwrap();
+    let p = parse_problem("p.pddl", problem).unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let init = task.initial_state(&p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    let table = task.objects.iter().position(|o| o == "table").unwrap() as u32;
+    let ignores = vec!["load".to_string()];
+    let plain = RelaxedTask::new(&task, &goal);
+    let estimate = |spares: &[u32]| {
+        let coarse = plain.without_predicates(&task, &ignores, spares);
+        HeuristicKind::Ff
+            .build(coarse)
+            .evaluate(&init)
+            .value
+            .unwrap()
+    };
+    // Relaxed, the robot stays at start too: to shelf 10, pick b 100, to table 10, place 100.
+    assert_eq!(estimate(&[]), 220);
+    // The spared table also needs a picked from it (100 more, at least).
+    assert!(estimate(&[table]) >= 320, "{}", estimate(&[table]));
+    let config = SearchConfig {
+        kind: SearchKind::WeightedAstar(2.0),
+        heuristic: HeuristicKind::Ff,
+        preferred_operators: true,
+        relaxation_ignores: ignores,
+        relaxation_spares: vec![table],
+        ..SearchConfig::default()
+    };
+    let (outcome, _) = search(&task, &init, &goal, &config);
+    let Outcome::Solved { plan, cost } = outcome else {
+        panic!("not solved: {outcome:?}");
+    };
+    let text = foresight_planner::plan::sas_plan(&task, &plan, cost, false);
+    assert_eq!(
+        validate(&domain, &p, &parse_plan(&text).unwrap()).unwrap(),
+        cost
+    );
+    assert!(text.contains("(pick a table"), "{text}");
+}

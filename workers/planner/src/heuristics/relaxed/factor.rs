@@ -164,16 +164,27 @@ impl RelaxedTask {
         }
     }
 
-    /// This task without the atoms of `predicates` (and their complements): a coarser
-    /// relaxation, so hadd and FF are faster and less informed, and hmax and LM-cut would stay
-    /// admissible. Operators left alike are merged (FF's helpful actions are then those of
-    /// the operators merged that apply), operators left without effects are dropped. Homes'
-    /// container load counters make every pick and place seven operators, one per load.
-    pub fn without_predicates(&self, task: &GroundTask, predicates: &[String]) -> RelaxedTask {
+    /// This task without the atoms of `predicates` (and their complements), except those
+    /// with an argument among the objects `sparing` (ascending): a coarser relaxation, so
+    /// hadd and FF are faster and less informed, and hmax and LM-cut would stay admissible.
+    /// Operators left alike are merged (FF's helpful actions are then those of the
+    /// operators merged that apply), operators left without effects are dropped. Homes'
+    /// container load counters make every pick and place seven operators, one per load;
+    /// sparing the goal's containers keeps what FF needs to see that a full one must be
+    /// emptied first.
+    pub fn without_predicates(
+        &self,
+        task: &GroundTask,
+        predicates: &[String],
+        sparing: &[u32],
+    ) -> RelaxedTask {
         let dropped: Vec<bool> = (0..self.facts)
             .map(|f| {
-                self.atom_of_fact(f)
-                    .is_some_and(|a| predicates.iter().any(|p| *p == task.atoms[a].0))
+                self.atom_of_fact(f).is_some_and(|a| {
+                    let (predicate, args) = &task.atoms[a];
+                    predicates.contains(predicate)
+                        && !args.iter().any(|o| sparing.binary_search(o).is_ok())
+                })
             })
             .collect();
         // Operators left alike, found by a hash of (preconditions, effects, cost) and checked
@@ -639,7 +650,7 @@ mod tests {
                 goal,
                 &relevant_operators(task, &init, goal).kept,
             );
-            let coarse = plain.without_predicates(task, &ignores);
+            let coarse = plain.without_predicates(task, &ignores, &[]);
             assert!(
                 coarse.ops.len() * 3 < plain.ops.len(),
                 "{} {}",
