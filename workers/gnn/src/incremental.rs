@@ -10,10 +10,17 @@
 //! AVX-512 path, whose sums do not depend on which rows are multiplied together).
 use crate::features::EncodedGraph;
 use crate::native::{EdgeList, Estimator, InEdges};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Distinct numbers for kept passes, so that a change is only ever applied to the pass it
+/// was computed against.
+static NEXT_PASS: AtomicU64 = AtomicU64::new(0);
 
 /// Every layer's projections and outputs of one graph's forward pass.
 #[derive(Debug, Clone)]
 pub struct KeptPass {
+    /// (this pass's number, changes applied so far): what a change was computed against.
+    version: (u64, u64),
     graph: EncodedGraph,
     in_edges: InEdges,
     /// Per layer, `nodes × 4·out` (query | key | value | skip).
@@ -34,9 +41,14 @@ impl KeptPass {
         &self.graph
     }
 
-    /// Turns this into the pass of `change`'s graph (`change` must have been computed
-    /// against this pass).
+    /// Turns this into the pass of `change`'s graph. Panics when `change` was computed
+    /// against another pass or an earlier state of this one (its rows would be wrong here).
     pub fn apply(&mut self, change: PassChange) {
+        assert_eq!(
+            change.base, self.version,
+            "a pass change applied to a pass it was not computed against"
+        );
+        self.version.1 += 1;
         for (l, rows) in change.layers.into_iter().enumerate() {
             let (w4, o) = (self.row_width(l), rows.width);
             for (k, &i) in rows.projected.iter().enumerate() {
@@ -77,6 +89,8 @@ struct ChangedRows {
 /// A graph's forward pass as the rows that differ from a kept pass's.
 #[derive(Debug, Clone)]
 pub struct PassChange {
+    /// The version of the kept pass it was computed against.
+    base: (u64, u64),
     graph: EncodedGraph,
     in_edges: InEdges,
     layers: Vec<ChangedRows>,
@@ -118,6 +132,7 @@ impl Estimator {
             &x[i * w..(i + 1) * w]
         });
         KeptPass {
+            version: (NEXT_PASS.fetch_add(1, Ordering::Relaxed), 0),
             graph,
             in_edges,
             projections,
@@ -237,6 +252,7 @@ impl Estimator {
             k => &last.outputs[k as usize * w..(k as usize + 1) * w],
         });
         Some(PassChange {
+            base: kept.version,
             graph,
             in_edges,
             layers,
@@ -369,6 +385,31 @@ mod tests {
             );
             eprintln!("seed {seed}: {nodes} nodes, {recomputed} of {full_rows} rows recomputed");
         }
+    }
+
+    /// A change applies only to the pass it was computed against, as that pass then was.
+    #[test]
+    fn a_change_applies_only_to_its_own_pass() {
+        let model = random_model(6);
+        let env = foresight_world::home::generate(
+            2,
+            foresight_world::home::HomeSettings { rooms: Some(3) },
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let s = foresight_world::states::random_state(&env, 1).unwrap();
+        let (a, b) = (step(&env, &s, &mut rng), step(&env, &s, &mut rng));
+        let mut kept = model.keep_pass(encoded(&model, &env, &s));
+        let mut twin = model.keep_pass(encoded(&model, &env, &s));
+        let first = model.pass_change(&kept, encoded(&model, &env, &a)).unwrap();
+        let second = model.pass_change(&kept, encoded(&model, &env, &b)).unwrap();
+        let for_twin = model.pass_change(&kept, encoded(&model, &env, &b)).unwrap();
+        let other_pass =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| twin.apply(for_twin)));
+        assert!(other_pass.is_err());
+        kept.apply(first);
+        let stale = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| kept.apply(second)));
+        assert!(stale.is_err());
     }
 
     /// A graph with other nodes shares nothing; one that is the kept graph itself changes
