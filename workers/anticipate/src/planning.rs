@@ -8,6 +8,7 @@ use foresight_planner::search::{
 use foresight_planner::world::EnvPlanner;
 use foresight_schema::{Environment, Goal, Location, State};
 use std::borrow::Cow;
+use std::collections::HashMap;
 
 /// Why a plan could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -62,7 +63,28 @@ pub struct Planning {
     robot_atoms: Vec<(Location, Option<u32>)>,
     /// Each container's object in the grounded task.
     container_objects: Vec<Option<u32>>,
+    /// Task costs [`Planning::exact_value`] planned already.
+    exact: ExactCosts,
 }
+
+/// The oracle's task costs by what decides them. A search for a task sees only the atoms
+/// its operators (those irrelevant-object pruning keeps from that state) and its goal
+/// mention; every other atom stays as it was and no estimate, successor or goal test reads
+/// it. So two states that agree on those atoms and keep the same operators get the same
+/// search and the same cost. The oracle's candidate states differ from one another in an
+/// object or two that most of the distribution's tasks never touch.
+#[derive(Default)]
+struct ExactCosts {
+    /// Per task, each kept-operator set met: its number and the mask (state words) of the
+    /// atoms its operators and the goal mention.
+    kept_sets: Vec<HashMap<Vec<u32>, (u32, Vec<u64>)>>,
+    /// (task, kept set, the state under its mask, containers spared from the relaxation)
+    /// → the plan's cost.
+    costs: HashMap<(u32, u32, Vec<u64>, Vec<u32>), u64>,
+}
+
+/// Costs kept before the cache starts over (about 30 MB in a restaurant).
+const EXACT_COSTS_KEPT: usize = 100_000;
 
 impl Planning {
     /// Grounds `env`; plans with `config` (`portfolio`: the optimal hmax-then-LM-cut portfolio).
@@ -101,6 +123,7 @@ impl Planning {
             portfolio,
             robot_atoms,
             container_objects,
+            exact: ExactCosts::default(),
         })
     }
 
@@ -245,13 +268,63 @@ impl Planning {
             .map_or(Location::Start, |(l, _)| *l)
     }
 
-    /// The exact V_AP(s) = Σ P(τ) V_τ(s): every task of the distribution planned from `state`.
+    /// The exact V_AP(s) = Σ P(τ) V_τ(s): every task of the distribution planned from `state`
+    /// (a task's cost is looked up when an earlier state gave its search the same view,
+    /// [`ExactCosts`]).
     pub fn exact_value(&mut self, state: &State) -> Result<f64, PlanError> {
         let mut total = 0.0;
         for i in 0..self.tasks() {
-            total += self.probabilities[i] * self.plan_task(state, i)?.cost as f64;
+            total += self.probabilities[i] * self.exact_cost(state, i)? as f64;
         }
         Ok(total)
+    }
+
+    /// The cost of task `index` planned from `state`, looked up when known.
+    fn exact_cost(&mut self, state: &State, index: usize) -> Result<u64, PlanError> {
+        let init = self.planner.search_state(&self.env, state);
+        let spares = self.full_containers_of(state, &self.task_goals[index]);
+        let task = &self.planner.task;
+        let goal = &self.task_goals[index];
+        let kept = if self.config.prune_objects {
+            foresight_planner::prune::relevant_operators(task, &init, goal).kept
+        } else {
+            (0..task.operators.len() as u32).collect()
+        };
+        if self.exact.kept_sets.len() < self.task_goals.len() {
+            self.exact
+                .kept_sets
+                .resize_with(self.task_goals.len(), HashMap::new);
+        }
+        let sets = &mut self.exact.kept_sets[index];
+        let next = sets.len() as u32;
+        let (id, mask) = sets.entry(kept).or_insert_with_key(|kept| {
+            let mut mask = vec![0u64; init.len()];
+            let mut mark = |a: u32| mask[a as usize / 64] |= 1 << (a % 64);
+            for &o in kept {
+                let op = &task.operators[o as usize];
+                op.pre_pos
+                    .iter()
+                    .chain(&op.pre_neg)
+                    .chain(&op.add)
+                    .chain(&op.del)
+                    .for_each(|&a| mark(a));
+            }
+            for (pos, neg) in &goal.clauses {
+                pos.iter().chain(neg).for_each(|&a| mark(a));
+            }
+            (next, mask)
+        });
+        let seen: Vec<u64> = init.iter().zip(mask.iter()).map(|(w, m)| w & m).collect();
+        let key = (index as u32, *id, seen, spares);
+        if let Some(&cost) = self.exact.costs.get(&key) {
+            return Ok(cost);
+        }
+        let cost = self.plan_task(state, index)?.cost;
+        if self.exact.costs.len() >= EXACT_COSTS_KEPT {
+            self.exact.costs.clear();
+        }
+        self.exact.costs.insert(key, cost);
+        Ok(cost)
     }
 
     /// The text of a plan's steps, `(action arg ...)`.
@@ -271,6 +344,42 @@ impl Planning {
 mod tests {
     use super::*;
     use foresight_schema::{Atom, ObjectLocation};
+
+    /// The oracle's looked-up task costs are the costs of planning each task afresh, over
+    /// states that differ from one another in an object or two, and some are looked up.
+    #[test]
+    fn exact_values_looked_up_equal_planning_every_task() {
+        let env = foresight_world::restaurant::generate(
+            2,
+            Default::default(),
+            foresight_world::restaurant::LayoutSource::Procedural,
+        )
+        .unwrap();
+        let config = crate::evaluate::evaluation_search(10.0, false);
+        let mut planning = Planning::new(env.clone(), config, false).unwrap();
+        let start = foresight_world::states::random_state(&env, 3).unwrap();
+        let mut states = vec![start.clone()];
+        for (o, object) in env.objects.iter().enumerate().take(6) {
+            for &c in object.allowed_containers.iter().take(2) {
+                let mut s = start.clone();
+                s.objects[o].location = ObjectLocation::In(c);
+                if s.holding == Some(o) {
+                    s.holding = None;
+                }
+                states.push(s);
+            }
+        }
+        for s in &states {
+            let looked_up = planning.exact_value(s).unwrap();
+            let fresh: f64 = (0..planning.tasks())
+                .map(|i| planning.probabilities[i] * planning.plan_task(s, i).unwrap().cost as f64)
+                .sum();
+            assert_eq!(looked_up, fresh);
+        }
+        let planned = planning.exact.costs.len();
+        let asked = states.len() * planning.tasks();
+        assert!(planned < asked, "{planned} of {asked} costs planned");
+    }
 
     /// A full container the goal names is spared when FF leaves the load counters out; an
     /// empty one, a goal without it, or the full relaxation spare nothing.
