@@ -77,11 +77,18 @@ pub struct Planning {
 struct ExactCosts {
     /// Per task, each kept-operator set met: its number and the mask (state words) of the
     /// atoms its operators and the goal mention.
-    kept_sets: Vec<HashMap<Vec<u32>, (u32, Vec<u64>)>>,
-    /// (task, kept set, the state under its mask, containers spared from the relaxation)
-    /// → the plan's cost.
-    costs: HashMap<(u32, u32, Vec<u64>, Vec<u32>), u64>,
+    kept_sets: Vec<HashMap<Vec<u32>, KeptSet>>,
+    /// What decided each cost planned → the plan's cost.
+    costs: HashMap<SearchView, u64>,
 }
+
+/// A kept-operator set's number and the mask (state words) of the atoms its operators and
+/// the task's goal mention.
+type KeptSet = (u32, Vec<u64>);
+
+/// (task, kept set's number, the state under its mask, containers spared from the
+/// relaxation): everything a task's search depends on.
+type SearchView = (u32, u32, Vec<u64>, Vec<u32>);
 
 /// Costs kept before the cache starts over (about 30 MB in a restaurant).
 const EXACT_COSTS_KEPT: usize = 100_000;
