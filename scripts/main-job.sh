@@ -8,9 +8,17 @@ cd "$(dirname "$0")/.."
 cargo build --release -q -p foresight-cli -p foresight-labeler
 BIN=target/release/foresight
 args=("$@")
+# Where the sweep writes: runs/default unless --out DIR (or --out=DIR) is given.
+out=runs/default
+for ((i = 0; i < ${#args[@]}; i++)); do
+  case "${args[i]}" in
+    --out) out=${args[i + 1]:-$out} ;;
+    --out=*) out=${args[i]#--out=} ;;
+  esac
+done
 if [ -f runs/default/manifest.json ] && [ ${#args[@]} -eq 0 ]; then
   args=(--resume)
 fi
 $BIN sweep "${args[@]}"
-$BIN replay runs/default --validate
-echo "main job done: see runs/default/"
+$BIN replay "$out" --validate
+echo "main job done: see $out/"
