@@ -4,8 +4,6 @@
 //! the one a myopic robot leaves after WARMUP tasks of the distribution (a sequence state).
 use foresight_anticipate::prepare::{prepare, PrepareSettings};
 use foresight_anticipate::Learned;
-use foresight_planner::heuristics::HeuristicKind;
-use foresight_planner::search::{SearchConfig, SearchKind};
 use foresight_world::restaurant;
 
 mod common;
@@ -19,13 +17,7 @@ fn main() {
     let (envs, steps): (u64, usize) = (a[3].parse().unwrap(), a[4].parse().unwrap());
     let warmup: usize = a.get(5).map_or(0, |w| w.parse().unwrap());
     let first: u64 = a.get(6).map_or(0, |w| w.parse().unwrap());
-    let config = SearchConfig {
-        kind: SearchKind::WeightedAstar(2.0),
-        heuristic: HeuristicKind::Ff,
-        preferred_operators: true,
-        time_limit: Some(std::time::Duration::from_secs(10)),
-        ..Default::default()
-    };
+    let config = foresight_anticipate::evaluate::evaluation_search(10.0, false);
     println!("env  V^(start) V(start)  V^(prep) V(prep)  prep_cost");
     for seed in first..first + envs {
         let (mut p, state) = common::sequence_state(&a[2], &layouts, seed, warmup, config.clone());

@@ -187,6 +187,20 @@ impl Planning {
     ) -> Result<Plan, PlanError> {
         let init = self.planner.search_state(&self.env, state);
         let spares = self.full_containers_of(state, goal);
+        self.search_from(state, init, spares, goal, name, expansions)
+    }
+
+    /// [`Planning::plan_spec_within`] from `state` already grounded (`init`), with the
+    /// containers `spares` kept in FF's relaxation.
+    fn search_from(
+        &mut self,
+        state: &State,
+        init: Vec<u64>,
+        spares: Vec<u32>,
+        goal: &GoalSpec,
+        name: &str,
+        expansions: Option<u64>,
+    ) -> Result<Plan, PlanError> {
         let task = &self.planner.task;
         // A budget tightens the expansion limit and gives FF half of it (else FF's usual share).
         let (mut config, ff_expansions) = match expansions {
@@ -246,22 +260,30 @@ impl Planning {
         if self.config.relaxation_ignores.is_empty() {
             return Vec::new();
         }
-        let named = goal.objects(&self.planner.task);
-        let mut out: Vec<u32> = self
+        // Every search asks: count the loads in one pass over the objects, and read the
+        // goal's objects only when some container is full.
+        let mut load = vec![0usize; self.env.containers.len()];
+        for o in &state.objects {
+            if let foresight_schema::ObjectLocation::In(c) = o.location {
+                load[c] += 1;
+            }
+        }
+        let mut full: Vec<u32> = self
             .env
             .containers
             .iter()
-            .enumerate()
-            .filter(|(c, container)| {
-                container
-                    .capacity
-                    .is_some_and(|cap| state.load_of(*c) >= cap as usize)
-            })
-            .filter_map(|(c, _)| self.container_objects[c])
-            .filter(|o| named.binary_search(o).is_ok())
+            .zip(&load)
+            .zip(&self.container_objects)
+            .filter(|((container, &n), _)| container.capacity.is_some_and(|cap| n >= cap as usize))
+            .filter_map(|(_, &object)| object)
             .collect();
-        out.sort_unstable();
-        out
+        if full.is_empty() {
+            return full;
+        }
+        let named = goal.objects(&self.planner.task);
+        full.retain(|o| named.binary_search(o).is_ok());
+        full.sort_unstable();
+        full
     }
 
     fn robot_location(&self, bits: &[u64]) -> Location {
@@ -326,7 +348,11 @@ impl Planning {
         if let Some(&cost) = self.exact.costs.get(&key) {
             return Ok(cost);
         }
-        let cost = self.plan_task(state, index)?.cost;
+        let goal = self.task_goals[index].clone();
+        let name = self.env.tasks.tasks[index].task.id.clone();
+        let cost = self
+            .search_from(state, init, key.3.clone(), &goal, &name, None)?
+            .cost;
         if self.exact.costs.len() >= EXACT_COSTS_KEPT {
             self.exact.costs.clear();
         }

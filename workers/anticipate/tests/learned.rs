@@ -3,14 +3,13 @@
 //! planning decide exactly as with every state scored by a fresh full pass, and scores near
 //! any base, through accepted and rejected proposals and a change of environment, are the
 //! full pass's.
+use foresight_anticipate::evaluate::evaluation_search;
 use foresight_anticipate::prepare::prepare;
 use foresight_anticipate::{
     anticipatory, AnticipatorySettings, CostEstimator, Learned, PlanError, Planning,
     PrepareSettings,
 };
 use foresight_gnn::{Estimator, FeatureLayout};
-use foresight_planner::heuristics::HeuristicKind;
-use foresight_planner::search::{SearchConfig, SearchKind};
 use foresight_schema::{Domain, Location, ObjectLocation, State};
 use foresight_world::scene_graph::{vocabulary, HOME_ATTRIBUTES};
 use foresight_world::{home, states};
@@ -33,14 +32,7 @@ fn model() -> Estimator {
 
 fn planning(seed: u64, rooms: u32) -> Planning {
     let env = home::generate(seed, home::HomeSettings { rooms: Some(rooms) }).unwrap();
-    let config = SearchConfig {
-        kind: SearchKind::WeightedAstar(2.0),
-        heuristic: HeuristicKind::Ff,
-        preferred_operators: true,
-        time_limit: Some(std::time::Duration::from_secs(10)),
-        ..Default::default()
-    };
-    Planning::new(env, config, false).unwrap()
+    Planning::new(env, evaluation_search(10.0, false), false).unwrap()
 }
 
 /// The same model with every call a fresh batched pass (the trait's default

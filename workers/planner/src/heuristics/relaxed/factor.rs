@@ -193,24 +193,16 @@ impl RelaxedTask {
         // Per kept operator: preconditions, effects, cost and the operators it stands for.
         let mut kept: Vec<Merged> = Vec::new();
         let (mut pre, mut add) = (Vec::new(), Vec::new());
+        let kept_into = |facts: &[u32], into: &mut Vec<u32>| {
+            into.clear();
+            into.extend(facts.iter().copied().filter(|&f| !dropped[f as usize]));
+        };
         for o in 0..self.ops.len() {
-            add.clear();
-            add.extend(
-                self.adds_of(o)
-                    .iter()
-                    .copied()
-                    .filter(|&f| !dropped[f as usize]),
-            );
+            kept_into(self.adds_of(o), &mut add);
             if add.is_empty() {
                 continue;
             }
-            pre.clear();
-            pre.extend(
-                self.pre_of(o)
-                    .iter()
-                    .copied()
-                    .filter(|&f| !dropped[f as usize]),
-            );
+            kept_into(self.pre_of(o), &mut pre);
             if pre.is_empty() {
                 pre.push(self.true_fact);
             }
