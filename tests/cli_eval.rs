@@ -149,7 +149,7 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
 }
 
 #[test]
-fn lazy_evaluation_and_the_candidate_budget_are_passed_on_and_recorded() {
+fn lazy_evaluation_the_candidate_budget_and_the_prep_gain_are_passed_on_and_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, lazy: bool| {
         let out = dir.path().join(name);
@@ -160,6 +160,7 @@ fn lazy_evaluation_and_the_candidate_budget_are_passed_on_and_recorded() {
         if lazy {
             args.push("--lazy".into());
             args.extend(["--candidate-expansions".into(), "300".into()]);
+            args.extend(["--prep-min-gain".into(), "12.5".into()]);
         }
         let r = foresight(args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -169,6 +170,12 @@ fn lazy_evaluation_and_the_candidate_budget_are_passed_on_and_recorded() {
         assert_eq!(summary["planner"]["lazy"], lazy);
         let budget = if lazy { 300 } else { 2000 };
         assert_eq!(summary["planner"]["candidate_expansions"], budget);
+        let min_gain = if lazy {
+            serde_json::json!(12.5)
+        } else {
+            serde_json::Value::Null
+        };
+        assert_eq!(summary["planner"]["prep_min_gain"], min_gain);
         rows(&out.join("executions.parquet"))
     };
     let (eager, lazy) = (run("eager", false), run("lazy", true));
@@ -227,6 +234,19 @@ fn eval_refuses_bad_flags_and_missing_models() {
     ]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("--candidate-expansions"), "{e}");
+    for bad in ["-5", "inf", "lots"] {
+        let (c, e) = code(&[
+            "eval",
+            "--domain",
+            "restaurant",
+            "--prep-min-gain",
+            bad,
+            "--out",
+            o,
+        ]);
+        assert_eq!(c, Some(2), "{bad}: {e}");
+        assert!(e.contains("--prep-min-gain"), "{bad}: {e}");
+    }
     let (c, _) = code(&[
         "eval",
         "--domain",

@@ -155,6 +155,11 @@ pub struct EvalArgs {
     /// Simulated-annealing steps of each preparation.
     #[arg(long, default_value_t = 5000)]
     pub prep_steps: usize,
+    /// Carry out a preparation only when the estimator puts the state it reaches at least
+    /// this much (cost units) below the current state; e.g. the model's held-out MAE
+    /// (`metrics.val_mae` in model.json). Default: always (reference.md).
+    #[arg(long, value_parser = non_negative_cost, allow_negative_numbers = true)]
+    pub prep_min_gain: Option<f64>,
     /// Expansions each anticipatory candidate's search gets before it is dropped.
     #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -343,4 +348,13 @@ pub struct PlanArgs {
     /// the queue, not when generated (ignored by A*).
     #[arg(long)]
     pub lazy: bool,
+}
+
+/// Parses a cost that must be a finite number ≥ 0 (`--prep-min-gain`).
+fn non_negative_cost(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        Ok(_) => Err(format!("{text} is not a cost (a finite number ≥ 0)")),
+        Err(e) => Err(format!("{text}: {e}")),
+    }
 }

@@ -66,6 +66,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
             },
             prepare: PrepareSettings {
                 steps: a.prep_steps,
+                min_gain: a.prep_min_gain,
                 ..Default::default()
             },
         },

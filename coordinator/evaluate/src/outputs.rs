@@ -41,6 +41,7 @@ pub fn executions_parquet(results: &[EnvResult]) -> Result<Vec<u8>, String> {
         Field::new("cost", DataType::UInt64, false),
         Field::new("prep_cost", DataType::UInt64, false),
         Field::new("prep_complete", DataType::Boolean, true),
+        Field::new("prep_declined", DataType::Boolean, true),
         Field::new("planning_ms", DataType::Float64, false),
         Field::new("candidates", DataType::UInt32, false),
         Field::new("planned", DataType::UInt32, false),
@@ -70,6 +71,11 @@ pub fn executions_parquet(results: &[EnvResult]) -> Result<Vec<u8>, String> {
         Arc::new(BooleanArray::from(
             rows.iter()
                 .map(|(_, e)| e.prep_complete)
+                .collect::<Vec<Option<bool>>>(),
+        )),
+        Arc::new(BooleanArray::from(
+            rows.iter()
+                .map(|(_, e)| e.prep_declined)
                 .collect::<Vec<Option<bool>>>(),
         )),
         Arc::new(Float64Array::from_iter_values(

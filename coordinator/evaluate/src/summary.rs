@@ -25,6 +25,10 @@ pub struct ApproachSummary {
     /// with preparation only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prep_complete_pct: Option<f64>,
+    /// Share of preparations declined for too small an estimated gain, percent (approaches
+    /// with preparation, when a minimum gain was set).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prep_declined_pct: Option<f64>,
     /// Mean planning time per task, milliseconds.
     pub avg_planning_ms: f64,
     /// Mean augmented candidates per task.
@@ -49,6 +53,8 @@ pub struct PlannerSummary {
     pub candidate_expansions: u64,
     /// Expansions a whole preparation goal gets before it goes one object at a time.
     pub whole_goal_expansions: u64,
+    /// Estimated gain a preparation needs to be carried out (`None`: any).
+    pub prep_min_gain: Option<f64>,
 }
 
 /// `summary.json`.
@@ -81,9 +87,17 @@ pub struct Summary {
 /// Percentage of the executions with a preparation whose preparation was complete; `None`
 /// when none had one.
 fn percent_complete(ex: &[&foresight_anticipate::evaluate::Execution]) -> Option<f64> {
-    let prepared: Vec<bool> = ex.iter().filter_map(|e| e.prep_complete).collect();
-    (!prepared.is_empty())
-        .then(|| 100.0 * prepared.iter().filter(|&&c| c).count() as f64 / prepared.len() as f64)
+    percent_true(ex.iter().filter_map(|e| e.prep_complete))
+}
+
+/// Percentage of `flags` that are true; `None` when there are none.
+fn percent_true(flags: impl Iterator<Item = bool>) -> Option<f64> {
+    let (mut yes, mut all) = (0usize, 0usize);
+    for f in flags {
+        yes += usize::from(f);
+        all += 1;
+    }
+    (all > 0).then(|| 100.0 * yes as f64 / all as f64)
 }
 
 /// The 0.975 quantile of Student's t with `df` degrees of freedom (1.96 beyond 30).
@@ -157,6 +171,11 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 executions: ex.len(),
                 avg_prep_cost_per_task: ex.iter().map(|e| e.prep_cost as f64).sum::<f64>() / n,
                 prep_complete_pct: percent_complete(&ex),
+                prep_declined_pct: o
+                    .sequence
+                    .prepare
+                    .min_gain
+                    .and_then(|_| percent_true(ex.iter().filter_map(|e| e.prep_declined))),
                 avg_planning_ms: ex.iter().map(|e| e.planning_ms).sum::<f64>() / n,
                 avg_candidates: ex.iter().map(|e| e.candidates as f64).sum::<f64>() / n,
             },
@@ -223,6 +242,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 relaxation_ignores: o.relaxation_ignores.clone(),
                 candidate_expansions: o.sequence.anticipatory.candidate_expansions,
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
+                prep_min_gain: o.sequence.prepare.min_gain,
             }
         },
         learned_share_of_oracle_reduction_pct: share,
@@ -252,8 +272,11 @@ pub fn markdown(s: &Summary) -> String {
                 (_, Some([lo, hi])) => format!("[{:+.2}%, {:+.2}%]", -hi, -lo),
             },
             a.avg_prep_cost_per_task,
-            a.prep_complete_pct
-                .map_or(String::new(), |p| format!(" ({p:.0}%)")),
+            match (a.prep_complete_pct, a.prep_declined_pct) {
+                (Some(p), Some(d)) => format!(" ({p:.0}%; {d:.0}% declined)"),
+                (Some(p), None) => format!(" ({p:.0}%)"),
+                _ => String::new(),
+            },
             a.executions
         ));
     }

@@ -84,6 +84,10 @@ pub struct Execution {
     /// [`crate::prepare::plan_to_placements`]).
     #[serde(default)]
     pub prep_complete: Option<bool>,
+    /// Whether that preparation was declined, its estimated gain under
+    /// [`crate::prepare::PrepareSettings::min_gain`] (`None` without preparation).
+    #[serde(default)]
+    pub prep_declined: Option<bool>,
     /// Planning wall time, milliseconds (preparation included).
     pub planning_ms: f64,
     /// Augmented candidates generated (anticipatory approaches).
@@ -276,6 +280,7 @@ pub fn run_sequence_sharing(
         let start = Instant::now();
         let mut prep_cost = 0;
         let mut prep_complete = None;
+        let mut prep_declined = None;
         let mut reused_ms = 0.0;
         if matches!(approach, Approach::PrepMyopic | Approach::PrepAnticipatory) {
             let est = learned
@@ -299,6 +304,7 @@ pub fn run_sequence_sharing(
             };
             prep_cost = prep.plan.cost;
             prep_complete = Some(prep.complete);
+            prep_declined = Some(prep.declined);
             state = prep.plan.end;
         }
         let (plan, candidates, planned) = match approach {
@@ -324,6 +330,7 @@ pub fn run_sequence_sharing(
             cost: plan.cost,
             prep_cost,
             prep_complete,
+            prep_declined,
             planning_ms: start.elapsed().as_secs_f64() * 1e3 + reused_ms,
             candidates,
             planned,

@@ -22,6 +22,13 @@ pub struct PrepareSettings {
     pub min_temperature: f64,
     /// Seed of the proposals and acceptances.
     pub seed: u64,
+    /// Carry out a preparation only when V̂ of the state its plan reaches is at least this
+    /// much below V̂ of the current state (`None`: always, as reference.md). The annealing
+    /// keeps the lowest of thousands of noisy estimates, so from a state that is already
+    /// good it mostly finds the estimator's errors; a margin of the model's held-out error
+    /// keeps only the gains the model can tell apart from them (docs/RESULTS.md).
+    #[serde(default)]
+    pub min_gain: Option<f64>,
 }
 
 impl Default for PrepareSettings {
@@ -32,6 +39,7 @@ impl Default for PrepareSettings {
             cooling: 0.99,
             min_temperature: 1.0,
             seed: 0,
+            min_gain: None,
         }
     }
 }
@@ -55,6 +63,9 @@ pub struct Preparation {
     /// Whether the plan reaches every placement of the target (else a prefix of them: the
     /// planner could not finish the rest within its limits).
     pub complete: bool,
+    /// Whether the preparation was declined ([`PrepareSettings::min_gain`]): then `plan` is
+    /// empty and the robot stays in the current state.
+    pub declined: bool,
 }
 
 /// Expansions the whole placement conjunction gets before [`plan_to_placements`] goes one
@@ -230,7 +241,27 @@ pub fn prepare(
         }
         temperature = (temperature * settings.cooling).max(settings.min_temperature);
     }
-    let (plan, complete) = plan_to_placements(planning, state, &best)?;
+    let (mut plan, mut complete) = plan_to_placements(planning, state, &best)?;
+    let mut declined = false;
+    if let Some(margin) = settings.min_gain {
+        // The plan ends with the robot at the last object it moved, not where the annealed
+        // state put it, and may stop short of it: judge the state it actually reaches.
+        let reached = match scored.get(&plan.end) {
+            Some(&e) => e,
+            None => estimator.estimate_near(planning, state, std::slice::from_ref(&plan.end))?[0],
+        };
+        if reached > start_estimate - margin {
+            declined = true;
+            complete = true;
+            plan = Plan {
+                ops: Vec::new(),
+                cost: 0,
+                end: state.clone(),
+                route: vec![state.robot],
+                expanded: plan.expanded,
+            };
+        }
+    }
     Ok(Preparation {
         target: best,
         start_estimate,
@@ -239,5 +270,6 @@ pub fn prepare(
         accepted,
         estimated: scored.len() - 1,
         complete,
+        declined,
     })
 }

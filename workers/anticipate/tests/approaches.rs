@@ -130,6 +130,43 @@ fn preparation_lowers_the_estimate_and_reaches_its_placements() {
     prep.target.validate(&p.env).unwrap();
 }
 
+/// A minimum gain declines exactly the preparations whose reached state the estimator does
+/// not put that much below the current one; the others are carried out unchanged.
+#[test]
+fn preparation_is_declined_below_its_minimum_gain() {
+    let mut p = planning(11);
+    let state = states::random_state(&p.env, 4).unwrap();
+    let settings = |min_gain| PrepareSettings {
+        steps: 400,
+        min_gain,
+        ..Default::default()
+    };
+    let always = prepare(&mut p, &mut AwayFromHome, &state, &settings(None)).unwrap();
+    assert!(!always.declined);
+    let reached = AwayFromHome
+        .estimate(&mut p, std::slice::from_ref(&always.plan.end))
+        .unwrap()[0];
+    let gain = always.start_estimate - reached;
+    assert!(gain > 0.0, "preparing a random state gains something");
+    let enough = prepare(&mut p, &mut AwayFromHome, &state, &settings(Some(gain))).unwrap();
+    assert!(!enough.declined);
+    assert_eq!(
+        (&enough.plan.ops, &enough.target),
+        (&always.plan.ops, &always.target)
+    );
+    let more = prepare(
+        &mut p,
+        &mut AwayFromHome,
+        &state,
+        &settings(Some(gain + 1.0)),
+    )
+    .unwrap();
+    assert!(more.declined);
+    assert_eq!(more.target, always.target, "the annealing is the same");
+    assert!(more.plan.ops.is_empty());
+    assert_eq!((more.plan.cost, &more.plan.end), (0, &state));
+}
+
 /// Records every state it is asked to score (then scores it like [`AwayFromHome`]).
 #[derive(Default)]
 struct Recording {
@@ -280,6 +317,36 @@ fn sequences_run_every_approach_from_the_same_start() {
         &settings
     )
     .is_err());
+}
+
+/// With every preparation declined, preparing before myopic planning is myopic planning.
+#[test]
+fn declined_preparations_leave_the_sequence_to_myopic_planning() {
+    use foresight_anticipate::evaluate::{run_sequence, task_sequence, Approach, SequenceSettings};
+    let mut p = planning(13);
+    let state = states::random_state(&p.env, 3).unwrap();
+    let tasks = task_sequence(&p, 4, 21);
+    let settings = SequenceSettings {
+        prepare: PrepareSettings {
+            steps: 100,
+            min_gain: Some(1e9),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let run = |p: &mut Planning, a| {
+        run_sequence(p, Some(&mut AwayFromHome), a, &state, &tasks, &settings).unwrap()
+    };
+    let myopic = run(&mut p, Approach::Myopic);
+    let prepared = run(&mut p, Approach::PrepMyopic);
+    assert!(prepared
+        .iter()
+        .all(|e| e.prep_declined == Some(true) && e.prep_cost == 0));
+    assert!(myopic.iter().all(|e| e.prep_declined.is_none()));
+    let costs = |ex: &[foresight_anticipate::evaluate::Execution]| {
+        ex.iter().map(|e| e.cost).collect::<Vec<_>>()
+    };
+    assert_eq!(costs(&prepared), costs(&myopic));
 }
 
 #[test]
