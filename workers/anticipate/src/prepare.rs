@@ -23,10 +23,10 @@ pub struct PrepareSettings {
     /// Seed of the proposals and acceptances.
     pub seed: u64,
     /// Carry out a preparation only when V̂ of the state its plan reaches is at least this
-    /// much below V̂ of the current state (`None`: always, as reference.md). The annealing
-    /// keeps the lowest of thousands of noisy estimates, so from a state that is already
-    /// good it mostly finds the estimator's errors; a margin of the model's held-out error
-    /// keeps only the gains the model can tell apart from them (docs/RESULTS.md).
+    /// much below V̂ of the current state (`None`: always, as reference.md). Meant to skip
+    /// the "gains" that are the estimator's errors (the annealing keeps the lowest of
+    /// thousands of estimates); in our restaurants margins of 1–3 × the model's held-out
+    /// error made preparation worse, not better (docs/RESULTS.md).
     #[serde(default)]
     pub min_gain: Option<f64>,
 }
@@ -64,7 +64,8 @@ pub struct Preparation {
     /// planner could not finish the rest within its limits).
     pub complete: bool,
     /// Whether the preparation was declined ([`PrepareSettings::min_gain`]): then `plan` is
-    /// empty and the robot stays in the current state.
+    /// empty and the robot stays in the current state (`complete` still says whether the
+    /// declined plan reached every placement).
     pub declined: bool,
 }
 
@@ -241,7 +242,7 @@ pub fn prepare(
         }
         temperature = (temperature * settings.cooling).max(settings.min_temperature);
     }
-    let (mut plan, mut complete) = plan_to_placements(planning, state, &best)?;
+    let (mut plan, complete) = plan_to_placements(planning, state, &best)?;
     let mut declined = false;
     if let Some(margin) = settings.min_gain {
         // The plan ends with the robot at the last object it moved, not where the annealed
@@ -252,7 +253,6 @@ pub fn prepare(
         };
         if reached > start_estimate - margin {
             declined = true;
-            complete = true;
             plan = Plan {
                 ops: Vec::new(),
                 cost: 0,
