@@ -1,6 +1,6 @@
 //! Sweep configurations (TOML; every key is documented in `docs/sweep.md`; unknown keys are
 //! errors) and their expansion into jobs.
-use foresight_labeler::{EnvSpec, Job, PlannerSettings, StatePolicy, StateSpec};
+use foresight_labeler::{EnvSpec, Job, PlannerSettings, PrepareSpec, StatePolicy, StateSpec};
 use foresight_schema::Domain;
 use foresight_shards::manifest::Partition;
 use foresight_world::rng::derived_rng;
@@ -99,7 +99,7 @@ fn is_zero(n: &u32) -> bool {
 }
 
 /// State sampling.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StatesConfig {
     /// `random` or `home-then-random`.
@@ -109,6 +109,37 @@ pub struct StatesConfig {
     /// 0..=this, seeded by the state): 0 labels the sampled states themselves.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub sequence_tasks: u32,
+    /// Prepare each state (after its sequence tasks) as evaluation does, annealing on this
+    /// model directory's estimate (relative to the config file), and label the state the
+    /// preparation reaches: the states where preparation needs its estimator to be right,
+    /// which random and sequence states do not cover (docs/RESULTS.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prepare_with: Option<PathBuf>,
+    /// Annealing steps of that preparation (reference.md: 5,000).
+    #[serde(
+        default = "default_prepare_steps",
+        skip_serializing_if = "is_default_prepare_steps"
+    )]
+    pub prepare_steps: u32,
+}
+
+impl Default for StatesConfig {
+    fn default() -> Self {
+        StatesConfig {
+            policy: StatePolicy::default(),
+            sequence_tasks: 0,
+            prepare_with: None,
+            prepare_steps: default_prepare_steps(),
+        }
+    }
+}
+
+fn default_prepare_steps() -> u32 {
+    5000
+}
+
+fn is_default_prepare_steps(n: &u32) -> bool {
+    *n == default_prepare_steps()
 }
 
 /// A sweep: which environments, how many states of each, how to plan, how to shard.
@@ -193,6 +224,7 @@ impl SweepConfig {
                 resolve(l);
             }
         }
+        c.states.prepare_with.iter_mut().for_each(resolve);
         c.validate().map_err(err)?;
         Ok(c)
     }
@@ -282,6 +314,15 @@ impl SweepConfig {
                 );
             }
         }
+        if let Some(model) = &self.states.prepare_with {
+            if self.states.prepare_steps == 0 {
+                return Err("states.prepare_steps = 0: at least one step".into());
+            }
+            foresight_labeler::label::preparation_model(model, self.domain)
+                .map_err(|e| format!("states.prepare_with: {e}"))?;
+        } else if self.states.prepare_steps != default_prepare_steps() {
+            return Err("states.prepare_steps without states.prepare_with".into());
+        }
         self.planner.validate()
     }
 
@@ -362,6 +403,10 @@ impl SweepConfig {
                     states: batch.to_vec(),
                     policy: self.states.policy,
                     sequence_tasks: self.states.sequence_tasks,
+                    prepare: self.states.prepare_with.as_ref().map(|model| PrepareSpec {
+                        model: model.clone(),
+                        steps: self.states.prepare_steps,
+                    }),
                     planner: self.planner.clone(),
                 });
             }
@@ -432,6 +477,41 @@ mod tests {
             parse("domain = \"home\"\nenvs = 2\nenv_files = [\"a.json\"]\nstates_per_env = 1\n")
                 .unwrap_err();
         assert!(e.message.contains("exclusive"));
+    }
+
+    #[test]
+    fn preparation_needs_a_model_of_the_sweeps_domain() {
+        let head = "domain = \"restaurant\"\nenvs = 1\nstates_per_env = 1\n[states]\n";
+        let e = parse(&format!("{head}prepare_with = \"models/none\"\n")).unwrap_err();
+        assert!(e.message.contains("states.prepare_with"), "{e}");
+        assert!(e.message.contains("/base/models/none"), "{e}");
+        let e = parse(&format!("{head}prepare_steps = 10\n")).unwrap_err();
+        assert!(e.message.contains("without states.prepare_with"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let layout = foresight_gnn::FeatureLayout {
+            embedding_dim: 8,
+            attribute_names: foresight_world::scene_graph::RESTAURANT_ATTRIBUTES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+        };
+        foresight_gnn::Estimator::write_random(
+            dir.path(),
+            Domain::Restaurant,
+            layout,
+            foresight_world::scene_graph::vocabulary(),
+            vec![8, 8],
+            1,
+        )
+        .unwrap();
+        let model = format!("prepare_with = {:?}\n", dir.path().display().to_string());
+        let c = parse(&format!("{head}{model}")).unwrap();
+        let spec = c.jobs()[0].prepare.clone().unwrap();
+        assert_eq!((spec.model.as_path(), spec.steps), (dir.path(), 5000));
+        let e = parse(&format!("{}{model}", head.replace("restaurant", "home"))).unwrap_err();
+        assert!(e.message.contains("estimates restaurant states"), "{e}");
+        let e = parse(&format!("{head}{model}prepare_steps = 0\n")).unwrap_err();
+        assert!(e.message.contains("prepare_steps = 0"), "{e}");
     }
 
     #[test]

@@ -209,7 +209,7 @@ pub fn run_sweep(o: &SweepOptions) -> Result<SweepReport, SweepError> {
             let mut labelling_s = 0.0;
             busy |= dispatcher.round(
                 pool,
-                |p| Request::Label(jobs[p].clone()),
+                |p| Request::Label(Box::new(jobs[p].clone())),
                 |position, end| {
                     let index = jobs[position].index;
                     let result = match end {

@@ -387,6 +387,41 @@ mod tests {
         }
     }
 
+    /// A random model written as a directory loads back as the same model.
+    #[test]
+    fn a_written_random_model_loads_back_the_same() {
+        let dir = tempfile::tempdir().unwrap();
+        let layout = FeatureLayout {
+            embedding_dim: 24,
+            attribute_names: HOME_ATTRIBUTES.iter().map(|s| s.to_string()).collect(),
+        };
+        let written = Estimator::write_random(
+            dir.path(),
+            Domain::Home,
+            layout,
+            vocabulary(),
+            vec![256, 128, 32, 8],
+            3,
+        )
+        .unwrap();
+        let loaded = Estimator::load(dir.path()).unwrap();
+        let model = random_model(3);
+        let env = foresight_world::home::generate(
+            2,
+            foresight_world::home::HomeSettings { rooms: Some(3) },
+        )
+        .unwrap();
+        let graph = scene_graph(
+            &env,
+            &foresight_world::states::random_state(&env, 1).unwrap(),
+        );
+        let out = |m: &Estimator| m.predict(std::slice::from_ref(&graph)).unwrap();
+        assert_eq!(out(&written), out(&model));
+        assert_eq!(out(&loaded), out(&model));
+        assert_eq!(loaded.spec().weights_sha256, written.spec().weights_sha256);
+        assert_eq!(loaded.spec().weights_sha256.len(), 64);
+    }
+
     /// A change applies only to the pass it was computed against, as that pass then was.
     #[test]
     fn a_change_applies_only_to_its_own_pass() {

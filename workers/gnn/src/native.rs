@@ -14,7 +14,7 @@ use crate::spec::{
 use crate::vocab::f32_values;
 use crate::GnnError;
 use foresight_schema::{Domain, SceneGraph};
-use safetensors::tensor::{Dtype, SafeTensors};
+use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -89,6 +89,28 @@ impl WeightFile {
             ));
         }
         Ok(v)
+    }
+
+    /// The tensors as a safetensors file (F32, little-endian, names in order).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, String> {
+        let mut names: Vec<&String> = self.tensors.keys().collect();
+        names.sort();
+        let data: Vec<(&String, &Vec<usize>, Vec<u8>)> = names
+            .into_iter()
+            .map(|name| {
+                let (shape, values) = &self.tensors[name];
+                let bytes = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+                (name, shape, bytes)
+            })
+            .collect();
+        let views = data
+            .iter()
+            .map(|(name, shape, bytes)| {
+                TensorView::new(Dtype::F32, shape.to_vec(), bytes).map(|v| (name.as_str(), v))
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
+        safetensors::serialize(views, None).map_err(|e| e.to_string())
     }
 
     /// Names left after every expected tensor was taken.
@@ -240,6 +262,42 @@ impl Estimator {
         hidden: Vec<usize>,
         seed: u64,
     ) -> Self {
+        let (spec, weights) = Self::random_parts(domain, layout, vocabulary, hidden, seed);
+        Self::from_parts(spec, weights, Path::new("random")).expect("the shapes are the spec's own")
+    }
+
+    /// [`Estimator::random`] written as a model directory (`model.json` with the weights'
+    /// SHA-256, `model.safetensors`) and loaded from it: a model for tests of the programs
+    /// that take a model directory.
+    pub fn write_random(
+        dir: &Path,
+        domain: Domain,
+        layout: FeatureLayout,
+        vocabulary: Vec<String>,
+        hidden: Vec<usize>,
+        seed: u64,
+    ) -> Result<Self, GnnError> {
+        let (mut spec, weights) = Self::random_parts(domain, layout, vocabulary, hidden, seed);
+        let path = dir.join(WEIGHTS_FILE);
+        let bytes = weights
+            .to_bytes()
+            .map_err(|e| GnnError::bad_file(&path, e))?;
+        spec.weights_sha256 = hex::encode(Sha256::digest(&bytes));
+        std::fs::write(&path, &bytes).map_err(|source| GnnError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        spec.write(dir)?;
+        Self::load(dir)
+    }
+
+    fn random_parts(
+        domain: Domain,
+        layout: FeatureLayout,
+        vocabulary: Vec<String>,
+        hidden: Vec<usize>,
+        seed: u64,
+    ) -> (ModelSpec, WeightFile) {
         let arch = Architecture::transformer_conv(layout.input_dim(), hidden);
         let embedding = EmbeddingSpec {
             model: "random".into(),
@@ -293,12 +351,11 @@ impl Estimator {
             weights_sha256: String::new(),
             created_by: "Estimator::random".into(),
         };
-        let path = PathBuf::from("random");
         let weights = WeightFile {
             tensors,
-            path: path.join(WEIGHTS_FILE),
+            path: PathBuf::from("random").join(WEIGHTS_FILE),
         };
-        Self::from_parts(spec, weights, &path).expect("the shapes are the spec's own")
+        (spec, weights)
     }
 
     /// The model's description.

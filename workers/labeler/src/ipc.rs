@@ -50,7 +50,7 @@ fn ice(e: impl std::fmt::Debug) -> IpcError {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum Request {
     /// Label a sweep job's states.
-    Label(Job),
+    Label(Box<Job>),
     /// Run an evaluation's approaches in one environment.
     Evaluate(Box<EnvironmentJob>),
 }

@@ -206,8 +206,22 @@ pub struct Job {
     /// the sampled state itself); see [`crate::label::sample_state`].
     #[serde(default)]
     pub sequence_tasks: u32,
+    /// Preparation run on each state (after its sequence tasks) before it is labelled; the
+    /// record is the state the preparation's plan reaches. `None`: no preparation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prepare: Option<PrepareSpec>,
     /// How tasks are planned.
     pub planner: PlannerSettings,
+}
+
+/// A preparation before labelling ([`Job::prepare`]): simulated annealing on a trained
+/// model's estimate, then the plan to the placements found, as in evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrepareSpec {
+    /// The model directory whose estimate the annealing minimises.
+    pub model: PathBuf,
+    /// Annealing steps.
+    pub steps: u32,
 }
 
 /// Something in a job that produced no record, and why.

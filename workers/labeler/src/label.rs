@@ -1,5 +1,9 @@
 //! Labelling a job's states: every task of the distribution planned from every state.
 use crate::job::{EnvSpec, Job, JobFailure, JobResult, PlannerSettings, StatePolicy, StateSpec};
+use foresight_anticipate::evaluate;
+use foresight_anticipate::prepare::{prepare, PrepareSettings};
+use foresight_anticipate::{Learned, Planning};
+use foresight_gnn::Estimator;
 use foresight_planner::ground::GoalSpec;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{
@@ -11,6 +15,7 @@ use foresight_schema::{
 };
 use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
 use foresight_world::{home, load_environment, procthor, scene_graph, states};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// The search configuration for planner settings, and whether to run the optimal portfolio.
@@ -93,6 +98,8 @@ struct Prepared {
     planner: EnvPlanner,
     goals: Vec<GoalSpec>,
     probabilities: Vec<f64>,
+    /// The environment as preparation plans in it (made on the first job that prepares).
+    preparing: Option<Planning>,
 }
 
 impl Prepared {
@@ -126,14 +133,48 @@ impl Prepared {
             planner,
             goals,
             probabilities,
+            preparing: None,
         })
+    }
+
+    /// The environment set up as evaluation plans preparations (weighted A* + FF, the
+    /// domain's relaxation), so that prepared states are those evaluation reaches.
+    fn preparing(&mut self, timeout_s: f64) -> Result<&mut Planning, String> {
+        if self.preparing.is_none() {
+            let config = SearchConfig {
+                relaxation_ignores: evaluate::default_relaxation_ignores(self.env.domain),
+                ..evaluate::evaluation_search(timeout_s, false)
+            };
+            let planning =
+                Planning::new(self.env.clone(), config, false).map_err(|e| e.to_string())?;
+            self.preparing = Some(planning);
+        }
+        Ok(self.preparing.as_mut().expect("set above"))
     }
 }
 
-/// Labels jobs, keeping the last environment grounded for the next job in it.
+/// Loads the model a preparation anneals on and checks it estimates `domain`; the error
+/// names the directory.
+pub fn preparation_model(dir: &Path, domain: Domain) -> Result<Estimator, String> {
+    let model = Estimator::load(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let trained_on = model.spec().features.domain;
+    if trained_on != domain {
+        return Err(format!(
+            "{}: the model estimates {} states, the sweep labels {} states",
+            dir.display(),
+            trained_on.as_str(),
+            domain.as_str()
+        ));
+    }
+    Ok(model)
+}
+
+/// Labels jobs, keeping the last environment grounded for the next job in it (and the last
+/// preparation model loaded).
 #[derive(Default)]
 pub struct Labeler {
     prepared: Option<Prepared>,
+    model: Option<(PathBuf, Estimator)>,
 }
 
 impl Labeler {
@@ -167,10 +208,35 @@ impl Labeler {
                 }
             }
         }
+        if let Some(prep) = &job.prepare {
+            if self
+                .model
+                .as_ref()
+                .is_none_or(|(dir, _)| *dir != prep.model)
+            {
+                self.model = None;
+                match preparation_model(&prep.model, job.domain) {
+                    Ok(m) => self.model = Some((prep.model.clone(), m)),
+                    Err(reason) => {
+                        result.failures.push(JobFailure {
+                            state_id: None,
+                            task_id: None,
+                            reason,
+                        });
+                        result.micros = start.elapsed().as_micros() as u64;
+                        return result;
+                    }
+                }
+            }
+        }
         let prepared = self.prepared.as_mut().expect("prepared above");
         result.environment = Some(prepared.env.clone());
+        let model = job
+            .prepare
+            .as_ref()
+            .and(self.model.as_ref().map(|(_, m)| m));
         for spec in &job.states {
-            match label_state(prepared, job, spec) {
+            match label_state(prepared, model, job, spec) {
                 Ok(record) => result.records.push(record),
                 Err(failure) => result.failures.push(failure),
             }
@@ -226,7 +292,36 @@ fn after_myopic_tasks(
     Ok(p.planner.decode(&p.env, &bits))
 }
 
-fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, JobFailure> {
+/// `state` prepared as evaluation prepares (annealing on `model`, then the plan to the
+/// placements found): the state the plan reaches. Seeded by the state's seed; a fresh
+/// estimator per state, so nothing carries over from the worker's earlier jobs.
+fn prepared_state(
+    p: &mut Prepared,
+    model: &Estimator,
+    state: &State,
+    steps: u32,
+    spec: &StateSpec,
+    timeout_s: f64,
+) -> Result<State, String> {
+    use rand::RngCore;
+    let settings = PrepareSettings {
+        steps: steps as usize,
+        seed: foresight_world::rng::derived_rng(spec.seed, &["prepare"]).next_u64(),
+        ..Default::default()
+    };
+    let planning = p.preparing(timeout_s)?;
+    let mut learned = Learned::new(model.clone());
+    let preparation = prepare(planning, &mut learned, state, &settings)
+        .map_err(|e| format!("preparation: {e}"))?;
+    Ok(preparation.plan.end)
+}
+
+fn label_state(
+    p: &mut Prepared,
+    model: Option<&Estimator>,
+    job: &Job,
+    spec: &StateSpec,
+) -> Result<Record, JobFailure> {
     let failure = |task_id: Option<String>, reason: String| JobFailure {
         state_id: Some(spec.state_id),
         task_id,
@@ -237,6 +332,10 @@ fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, 
     if job.sequence_tasks > 0 {
         state = after_myopic_tasks(p, &state, spec, job.sequence_tasks, &config, portfolio)
             .map_err(|(task, r)| failure(Some(task), r))?;
+    }
+    if let (Some(prep), Some(model)) = (&job.prepare, model) {
+        state = prepared_state(p, model, &state, prep.steps, spec, job.planner.timeout_s)
+            .map_err(|r| failure(None, r))?;
     }
     let init = p.planner.search_state(&p.env, &state);
     let mut tasks = Vec::with_capacity(p.goals.len());
@@ -298,6 +397,7 @@ fn label_state(p: &mut Prepared, job: &Job, spec: &StateSpec) -> Result<Record, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::job::PrepareSpec;
 
     fn job(env: EnvSpec, states: u32) -> Job {
         Job {
@@ -314,6 +414,7 @@ mod tests {
                 .collect(),
             policy: StatePolicy::Random,
             sequence_tasks: 0,
+            prepare: None,
             planner: PlannerSettings::default(),
         }
     }
@@ -422,5 +523,82 @@ mod tests {
             mean(&a),
             mean(&random)
         );
+    }
+
+    /// A restaurant model with random weights, written to `dir`.
+    fn random_restaurant_model(dir: &Path) -> Estimator {
+        let layout = foresight_gnn::FeatureLayout {
+            embedding_dim: 16,
+            attribute_names: scene_graph::RESTAURANT_ATTRIBUTES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+        };
+        Estimator::write_random(
+            dir,
+            Domain::Restaurant,
+            layout,
+            scene_graph::vocabulary(),
+            vec![32, 16, 8],
+            7,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn prepared_states_are_what_preparation_reaches_and_do_not_depend_on_earlier_jobs() {
+        let dir = tempfile::tempdir().unwrap();
+        let model = random_restaurant_model(dir.path());
+        let plain = Labeler::new().run(&job(restaurant(5), 3));
+        let mut j = job(restaurant(5), 3);
+        j.prepare = Some(PrepareSpec {
+            model: dir.path().to_path_buf(),
+            steps: 300,
+        });
+        let a = Labeler::new().run(&j);
+        assert!(a.failures.is_empty(), "{:?}", a.failures);
+        assert_eq!(a.records.len(), 3);
+        // A labeler that has prepared other states of another environment first.
+        let mut warm = Labeler::new();
+        let mut other = j.clone();
+        other.env = restaurant(6);
+        warm.run(&other);
+        assert_eq!(warm.run(&j).records, a.records);
+        let mut p = Prepared::new(&j.env, Domain::Restaurant).unwrap();
+        let mut moved = 0;
+        for ((rec, before), spec) in a.records.iter().zip(&plain.records).zip(&j.states) {
+            let expected = prepared_state(&mut p, &model, &before.state, 300, spec, 10.0).unwrap();
+            assert_eq!(rec.state, expected);
+            moved += usize::from(rec.state != before.state);
+            // The label is the prepared state's own.
+            assert_eq!(
+                rec.scene_graph,
+                scene_graph::scene_graph(&p.env, &rec.state)
+            );
+        }
+        assert!(
+            moved >= 2,
+            "{moved} of 3 states prepared away from the sampled one"
+        );
+    }
+
+    #[test]
+    fn a_missing_or_foreign_preparation_model_fails_the_job_with_its_name() {
+        let mut j = job(restaurant(5), 1);
+        j.prepare = Some(PrepareSpec {
+            model: "/no/such/model".into(),
+            steps: 10,
+        });
+        let r = Labeler::new().run(&j);
+        assert!(r.records.is_empty());
+        assert!(
+            r.failures[0].reason.contains("/no/such/model"),
+            "{:?}",
+            r.failures
+        );
+        let dir = tempfile::tempdir().unwrap();
+        random_restaurant_model(dir.path());
+        let e = preparation_model(dir.path(), Domain::Home).unwrap_err();
+        assert!(e.contains("estimates restaurant states"), "{e}");
     }
 }

@@ -11,5 +11,7 @@ pub mod ipc;
 pub mod job;
 pub mod label;
 
-pub use job::{EnvSpec, Job, JobFailure, JobResult, PlannerSettings, StatePolicy, StateSpec};
+pub use job::{
+    EnvSpec, Job, JobFailure, JobResult, PlannerSettings, PrepareSpec, StatePolicy, StateSpec,
+};
 pub use label::Labeler;

@@ -52,9 +52,10 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
         }],
         policy: StatePolicy::Random,
         sequence_tasks: 0,
+        prepare: None,
         planner: PlannerSettings::default(),
     };
-    let pending = ipc::send_request(&client, &ipc::Request::Label(job.clone())).unwrap();
+    let pending = ipc::send_request(&client, &ipc::Request::Label(Box::new(job.clone()))).unwrap();
     let Reply::Done(result) = wait_reply(&pending) else {
         panic!("job rejected")
     };
