@@ -178,6 +178,61 @@ fn one_or_two_workers_give_the_same_files_and_pyarrow_and_mcap_read_them() {
     }
 }
 
+/// States prepared by a model (`[states] prepare_with`): the same files for one or two
+/// workers, and other states than the unprepared sweep's.
+#[test]
+fn prepared_states_do_not_depend_on_the_worker_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("model");
+    std::fs::create_dir(&model).unwrap();
+    let layout = foresight_gnn::FeatureLayout {
+        embedding_dim: 16,
+        attribute_names: foresight_world::scene_graph::RESTAURANT_ATTRIBUTES
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    foresight_gnn::Estimator::write_random(
+        &model,
+        foresight_schema::Domain::Restaurant,
+        layout,
+        foresight_world::scene_graph::vocabulary(),
+        vec![32, 16, 8],
+        2,
+    )
+    .unwrap();
+    let plain = config(dir.path(), "plain.toml", 2, 3, 2, 4);
+    let prepared = dir.path().join("prepared.toml");
+    let text = std::fs::read_to_string(&plain).unwrap();
+    std::fs::write(
+        &prepared,
+        format!("{text}[states]\nprepare_with = \"model\"\nprepare_steps = 300\n"),
+    )
+    .unwrap();
+    let (one, two, none) = (
+        dir.path().join("one"),
+        dir.path().join("two"),
+        dir.path().join("none"),
+    );
+    sweep_ok(&prepared, &one, &["--workers", "1"]);
+    sweep_ok(&prepared, &two, &["--workers", "2"]);
+    sweep_ok(&plain, &none, &["--workers", "2"]);
+    assert_same_outputs(&one, &two);
+    let states = |run: &Path| {
+        let m = Manifest::read(run).unwrap();
+        assert!(m.complete && m.failures.is_empty(), "{:?}", m.failures);
+        m.read_records(run)
+            .unwrap()
+            .into_iter()
+            .map(|r| r.state)
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (states(&two), states(&none));
+    assert_eq!(a.len(), 6);
+    let moved = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert!(moved >= 4, "{moved} of 6 states prepared");
+}
+
 #[test]
 fn killed_workers_are_restarted_and_their_jobs_redone() {
     let dir = tempfile::tempdir().unwrap();
