@@ -149,7 +149,7 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
 }
 
 #[test]
-fn lazy_evaluation_the_candidate_budget_and_the_prep_gain_are_passed_on_and_recorded() {
+fn lazy_evaluation_the_candidate_budget_and_the_prep_knobs_are_passed_on_and_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, lazy: bool| {
         let out = dir.path().join(name);
@@ -161,6 +161,7 @@ fn lazy_evaluation_the_candidate_budget_and_the_prep_gain_are_passed_on_and_reco
             args.push("--lazy".into());
             args.extend(["--candidate-expansions".into(), "300".into()]);
             args.extend(["--prep-min-gain".into(), "12.5".into()]);
+            args.extend(["--prep-max-moved".into(), "3".into()]);
         }
         let r = foresight(args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -176,6 +177,12 @@ fn lazy_evaluation_the_candidate_budget_and_the_prep_gain_are_passed_on_and_reco
             serde_json::Value::Null
         };
         assert_eq!(summary["planner"]["prep_min_gain"], min_gain);
+        let max_moved = if lazy {
+            serde_json::json!(3)
+        } else {
+            serde_json::Value::Null
+        };
+        assert_eq!(summary["planner"]["prep_max_moved"], max_moved);
         rows(&out.join("executions.parquet"))
     };
     let (eager, lazy) = (run("eager", false), run("lazy", true));
@@ -234,6 +241,17 @@ fn eval_refuses_bad_flags_and_missing_models() {
     ]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("--candidate-expansions"), "{e}");
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "restaurant",
+        "--prep-max-moved",
+        "0",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("--prep-max-moved"), "{e}");
     for bad in ["-5", "inf", "lots"] {
         let (c, e) = code(&[
             "eval",

@@ -160,6 +160,10 @@ pub struct EvalArgs {
     /// (`metrics.val_mae` in model.json). Default: always (reference.md).
     #[arg(long, value_parser = non_negative_cost, allow_negative_numbers = true)]
     pub prep_min_gain: Option<f64>,
+    /// Most objects a preparation may move from where they are (a trust region around the
+    /// current state). Default: any (reference.md).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub prep_max_moved: Option<u64>,
     /// Expansions each anticipatory candidate's search gets before it is dropped.
     #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
           value_parser = clap::value_parser!(u64).range(1..))]

@@ -67,6 +67,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
             prepare: PrepareSettings {
                 steps: a.prep_steps,
                 min_gain: a.prep_min_gain,
+                max_moved: a.prep_max_moved.map(|n| n as usize),
                 ..Default::default()
             },
         },

@@ -55,6 +55,8 @@ pub struct PlannerSummary {
     pub whole_goal_expansions: u64,
     /// Estimated gain a preparation needs to be carried out (`None`: any).
     pub prep_min_gain: Option<f64>,
+    /// Most objects a preparation may move (`None`: any).
+    pub prep_max_moved: Option<usize>,
 }
 
 /// `summary.json`.
@@ -243,6 +245,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 candidate_expansions: o.sequence.anticipatory.candidate_expansions,
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
                 prep_min_gain: o.sequence.prepare.min_gain,
+                prep_max_moved: o.sequence.prepare.max_moved,
             }
         },
         learned_share_of_oracle_reduction_pct: share,

@@ -29,6 +29,11 @@ pub struct PrepareSettings {
     /// error made preparation worse, not better (docs/RESULTS.md).
     #[serde(default)]
     pub min_gain: Option<f64>,
+    /// Most objects the prepared state may have elsewhere than the current state (`None`:
+    /// any, as reference.md). A trust region: the estimator is trained on states like the
+    /// ones a robot leaves, and is far off on states many moves from them (docs/RESULTS.md).
+    #[serde(default)]
+    pub max_moved: Option<usize>,
 }
 
 impl Default for PrepareSettings {
@@ -40,6 +45,7 @@ impl Default for PrepareSettings {
             min_temperature: 1.0,
             seed: 0,
             min_gain: None,
+            max_moved: None,
         }
     }
 }
@@ -171,6 +177,15 @@ fn moved(env: &Environment, s: &State, o: usize, c: usize) -> Option<State> {
     Some(n)
 }
 
+/// Objects whose location differs between `a` and `b`.
+fn moved_count(a: &State, b: &State) -> usize {
+    a.objects
+        .iter()
+        .zip(&b.objects)
+        .filter(|(x, y)| x.location != y.location)
+        .count()
+}
+
 /// The goal "every object where `target` has it, hand free".
 pub fn placement_goal(env: &Environment, target: &State) -> Goal {
     let mut parts: Vec<Goal> = env
@@ -218,7 +233,12 @@ pub fn prepare(
         let allowed = &env.objects[o].allowed_containers;
         let c = allowed[rng.random_range(0..allowed.len())];
         let draw: f64 = rng.random();
-        if let Some(next) = moved(&env, &current, o, c) {
+        let next = moved(&env, &current, o, c).filter(|n| {
+            settings
+                .max_moved
+                .is_none_or(|most| moved_count(state, n) <= most)
+        });
+        if let Some(next) = next {
             let e = match scored.get(&next) {
                 Some(&e) => e,
                 None => {

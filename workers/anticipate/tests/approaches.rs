@@ -167,6 +167,46 @@ fn preparation_is_declined_below_its_minimum_gain() {
     assert_eq!((more.plan.cost, &more.plan.end), (0, &state));
 }
 
+/// A trust region: the prepared state has at most `max_moved` objects elsewhere than the
+/// current state, and still gains; without it the same annealing moves more.
+#[test]
+fn preparation_moves_at_most_max_moved_objects() {
+    let mut p = planning(11);
+    let state = states::random_state(&p.env, 4).unwrap();
+    let moved = |a: &State, b: &State| {
+        a.objects
+            .iter()
+            .zip(&b.objects)
+            .filter(|(x, y)| x.location != y.location)
+            .count()
+    };
+    let free = prepare(
+        &mut p,
+        &mut AwayFromHome,
+        &state,
+        &PrepareSettings {
+            steps: 400,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(moved(&state, &free.target) > 2);
+    for most in [1, 2] {
+        let settings = PrepareSettings {
+            steps: 400,
+            max_moved: Some(most),
+            ..Default::default()
+        };
+        let prep = prepare(&mut p, &mut AwayFromHome, &state, &settings).unwrap();
+        assert!(moved(&state, &prep.target) <= most);
+        assert!(moved(&state, &prep.plan.end) <= most);
+        assert!(
+            prep.target_estimate < prep.start_estimate,
+            "{most}: nothing gained"
+        );
+    }
+}
+
 /// Records every state it is asked to score (then scores it like [`AwayFromHome`]).
 #[derive(Default)]
 struct Recording {
