@@ -30,8 +30,9 @@ pub struct PrepareSettings {
     #[serde(default)]
     pub min_gain: Option<f64>,
     /// Most objects the prepared state may have elsewhere than the current state (`None`:
-    /// any, as reference.md). A trust region: the estimator is trained on states like the
-    /// ones a robot leaves, and is far off on states many moves from them (docs/RESULTS.md).
+    /// any, as reference.md): a trust region around the current state, where the estimator
+    /// was trained. In our restaurants radii of 1–10 objects did not make preparation pay
+    /// (docs/RESULTS.md).
     #[serde(default)]
     pub max_moved: Option<usize>,
 }
