@@ -121,6 +121,11 @@ pub struct StatesConfig {
         skip_serializing_if = "is_default_prepare_steps"
     )]
     pub prepare_steps: u32,
+    /// Filled in when the configuration is read (not set by hand): the SHA-256 of
+    /// `prepare_with`'s weights. It is part of the dataset's identity, so resuming after the
+    /// model was retrained in place is refused instead of mixing two models' states.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prepare_model_sha256: Option<String>,
 }
 
 impl Default for StatesConfig {
@@ -130,6 +135,7 @@ impl Default for StatesConfig {
             sequence_tasks: 0,
             prepare_with: None,
             prepare_steps: default_prepare_steps(),
+            prepare_model_sha256: None,
         }
     }
 }
@@ -226,6 +232,16 @@ impl SweepConfig {
         }
         c.states.prepare_with.iter_mut().for_each(resolve);
         c.validate().map_err(err)?;
+        c.states.prepare_model_sha256 = match &c.states.prepare_with {
+            Some(model) => Some(
+                foresight_labeler::label::preparation_model(model, c.domain)
+                    .map_err(|e| err(format!("states.prepare_with: {e}")))?
+                    .spec()
+                    .weights_sha256
+                    .clone(),
+            ),
+            None => None,
+        };
         Ok(c)
     }
 
@@ -314,12 +330,10 @@ impl SweepConfig {
                 );
             }
         }
-        if let Some(model) = &self.states.prepare_with {
+        if self.states.prepare_with.is_some() {
             if self.states.prepare_steps == 0 {
                 return Err("states.prepare_steps = 0: at least one step".into());
             }
-            foresight_labeler::label::preparation_model(model, self.domain)
-                .map_err(|e| format!("states.prepare_with: {e}"))?;
         } else if self.states.prepare_steps != default_prepare_steps() {
             return Err("states.prepare_steps without states.prepare_with".into());
         }
@@ -406,6 +420,11 @@ impl SweepConfig {
                     prepare: self.states.prepare_with.as_ref().map(|model| PrepareSpec {
                         model: model.clone(),
                         steps: self.states.prepare_steps,
+                        weights_sha256: self
+                            .states
+                            .prepare_model_sha256
+                            .clone()
+                            .unwrap_or_default(),
                     }),
                     planner: self.planner.clone(),
                 });
@@ -495,7 +514,7 @@ mod tests {
                 .map(|s| s.to_string())
                 .collect(),
         };
-        foresight_gnn::Estimator::write_random(
+        let written = foresight_gnn::Estimator::write_random(
             dir.path(),
             Domain::Restaurant,
             layout,
@@ -508,6 +527,10 @@ mod tests {
         let c = parse(&format!("{head}{model}")).unwrap();
         let spec = c.jobs()[0].prepare.clone().unwrap();
         assert_eq!((spec.model.as_path(), spec.steps), (dir.path(), 5000));
+        // The weights are part of the dataset's identity.
+        let sha = &written.spec().weights_sha256;
+        assert_eq!(&spec.weights_sha256, sha);
+        assert!(c.dataset_json().to_string().contains(sha.as_str()));
         let e = parse(&format!("{}{model}", head.replace("restaurant", "home"))).unwrap_err();
         assert!(e.message.contains("estimates restaurant states"), "{e}");
         let e = parse(&format!("{head}{model}prepare_steps = 0\n")).unwrap_err();

@@ -222,6 +222,10 @@ pub struct PrepareSpec {
     pub model: PathBuf,
     /// Annealing steps.
     pub steps: u32,
+    /// SHA-256 of the model's weights when the sweep read its configuration: a worker that
+    /// finds other weights there (the model was retrained meanwhile) fails the job rather
+    /// than mix two models' states in one dataset.
+    pub weights_sha256: String,
 }
 
 /// Something in a job that produced no record, and why.

@@ -209,13 +209,25 @@ impl Labeler {
             }
         }
         if let Some(prep) = &job.prepare {
-            if self
-                .model
-                .as_ref()
-                .is_none_or(|(dir, _)| *dir != prep.model)
-            {
+            let loaded = |(dir, m): &(PathBuf, Estimator)| {
+                *dir == prep.model && m.spec().weights_sha256 == prep.weights_sha256
+            };
+            if !self.model.as_ref().is_some_and(loaded) {
                 self.model = None;
-                match preparation_model(&prep.model, job.domain) {
+                let model = preparation_model(&prep.model, job.domain).and_then(|m| {
+                    let found = &m.spec().weights_sha256;
+                    if *found == prep.weights_sha256 {
+                        Ok(m)
+                    } else {
+                        Err(format!(
+                            "{}: the weights changed since the sweep read its configuration \
+                             (SHA-256 {found}, expected {})",
+                            prep.model.display(),
+                            prep.weights_sha256
+                        ))
+                    }
+                });
+                match model {
                     Ok(m) => self.model = Some((prep.model.clone(), m)),
                     Err(reason) => {
                         result.failures.push(JobFailure {
@@ -554,6 +566,7 @@ mod tests {
         j.prepare = Some(PrepareSpec {
             model: dir.path().to_path_buf(),
             steps: 300,
+            weights_sha256: model.spec().weights_sha256.clone(),
         });
         let a = Labeler::new().run(&j);
         assert!(a.failures.is_empty(), "{:?}", a.failures);
@@ -588,6 +601,7 @@ mod tests {
         j.prepare = Some(PrepareSpec {
             model: "/no/such/model".into(),
             steps: 10,
+            weights_sha256: String::new(),
         });
         let r = Labeler::new().run(&j);
         assert!(r.records.is_empty());
@@ -598,6 +612,19 @@ mod tests {
         );
         let dir = tempfile::tempdir().unwrap();
         random_restaurant_model(dir.path());
+        // Weights other than those the sweep saw when it read its configuration.
+        j.prepare = Some(PrepareSpec {
+            model: dir.path().to_path_buf(),
+            steps: 10,
+            weights_sha256: "0".repeat(64),
+        });
+        let r = Labeler::new().run(&j);
+        assert!(r.records.is_empty());
+        assert!(
+            r.failures[0].reason.contains("weights changed"),
+            "{:?}",
+            r.failures
+        );
         let e = preparation_model(dir.path(), Domain::Home).unwrap_err();
         assert!(e.contains("estimates restaurant states"), "{e}");
     }
