@@ -162,6 +162,7 @@ fn lazy_evaluation_the_candidate_budget_and_the_prep_knobs_are_passed_on_and_rec
             args.extend(["--candidate-expansions".into(), "300".into()]);
             args.extend(["--prep-min-gain".into(), "12.5".into()]);
             args.extend(["--prep-max-moved".into(), "3".into()]);
+            args.push("--cost-aware-filter".into());
         }
         let r = foresight(args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -183,6 +184,7 @@ fn lazy_evaluation_the_candidate_budget_and_the_prep_knobs_are_passed_on_and_rec
             serde_json::Value::Null
         };
         assert_eq!(summary["planner"]["prep_max_moved"], max_moved);
+        assert_eq!(summary["planner"]["cost_aware_filter"], lazy);
         rows(&out.join("executions.parquet"))
     };
     let (eager, lazy) = (run("eager", false), run("lazy", true));

@@ -168,6 +168,11 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
           value_parser = clap::value_parser!(u64).range(1..))]
     pub candidate_expansions: u64,
+    /// Plan an anticipatory candidate only when its estimated gain also pays for its
+    /// additions' least cost (a pick and a place per placement); default: reference.md's
+    /// filter (any estimated gain).
+    #[arg(long)]
+    pub cost_aware_filter: bool,
     /// Planner time limit per plan, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub timeout: f64,

@@ -62,6 +62,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
             anticipatory: AnticipatorySettings {
                 samples: a.samples,
                 candidate_expansions: a.candidate_expansions,
+                cost_aware_filter: a.cost_aware_filter,
                 ..Default::default()
             },
             prepare: PrepareSettings {

@@ -51,6 +51,8 @@ pub struct PlannerSummary {
     /// Expansions each anticipatory candidate gets (a budget, not time: the same on any
     /// machine).
     pub candidate_expansions: u64,
+    /// Whether candidates must also pay for their additions' least cost to be planned.
+    pub cost_aware_filter: bool,
     /// Expansions a whole preparation goal gets before it goes one object at a time.
     pub whole_goal_expansions: u64,
     /// Estimated gain a preparation needs to be carried out (`None`: any).
@@ -243,6 +245,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 lazy: c.lazy,
                 relaxation_ignores: o.relaxation_ignores.clone(),
                 candidate_expansions: o.sequence.anticipatory.candidate_expansions,
+                cost_aware_filter: o.sequence.anticipatory.cost_aware_filter,
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
                 prep_min_gain: o.sequence.prepare.min_gain,
                 prep_max_moved: o.sequence.prepare.max_moved,

@@ -32,6 +32,12 @@ pub struct AnticipatorySettings {
     /// Expansions allowed for each augmented task (a candidate that needs more is dropped;
     /// see [`Planning::plan_goal_within`]).
     pub candidate_expansions: u64,
+    /// Keep a candidate only when its estimated gain also pays for the least its additions
+    /// cost (a pick and a place per placement, a refill per water): V̂(perturbed) +
+    /// [`least_extra_cost`] < V̂(myopic end). Off: reference.md's filter, V̂(perturbed) <
+    /// V̂(myopic end).
+    #[serde(default)]
+    pub cost_aware_filter: bool,
     /// Seed of the sampling.
     pub seed: u64,
 }
@@ -44,6 +50,7 @@ impl Default for AnticipatorySettings {
             max_task_specific: 50,
             max_added: 2,
             candidate_expansions: CANDIDATE_EXPANSIONS,
+            cost_aware_filter: false,
             seed: 0,
         }
     }
@@ -119,6 +126,19 @@ pub fn perturb(env: &Environment, state: &State, added: &[Addition]) -> Option<S
         }
     }
     Some(s)
+}
+
+/// The least the additions add to a plan that does them on top of the task: a pick and a
+/// place (100 + 100) per placement, a refill from a jar (50) per water. A lower bound only
+/// for plans that do the task the same way otherwise, so it is a filter, not a proof.
+pub fn least_extra_cost(added: &[Addition]) -> f64 {
+    added
+        .iter()
+        .map(|a| match a {
+            Addition::At(..) => 200.0,
+            Addition::Water(_) => 50.0,
+        })
+        .sum()
 }
 
 /// The goal of `task_goal` with `added` conjoined.
@@ -285,7 +305,13 @@ pub fn plan(
     let survivors: Vec<usize> = perturbed
         .iter()
         .zip(&scores[1..])
-        .filter(|(_, &v)| v < myopic_estimate)
+        .filter(|((i, _), &v)| {
+            let extra = match settings.cost_aware_filter {
+                true => least_extra_cost(&cands[*i]),
+                false => 0.0,
+            };
+            v + extra < myopic_estimate
+        })
         .map(|((i, _), _)| *i)
         .collect();
     let task_goal = planning.env.tasks.tasks[index].task.goal.clone();

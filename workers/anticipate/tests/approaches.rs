@@ -90,6 +90,39 @@ fn anticipatory_plans_do_the_task_and_beat_myopic_on_their_objective() {
     assert_eq!((a.plan.ops, a.added), (b.plan.ops, b.added));
 }
 
+/// The cost-aware filter plans only candidates whose estimated gain pays for their
+/// additions' pick and place: [`AwayFromHome`] gains at most 100 per added placement, never
+/// the 200 it costs, so nothing is planned and every decision is myopic, where reference.md's
+/// filter plans some candidates from the same samples.
+#[test]
+fn the_cost_aware_filter_plans_only_candidates_that_could_pay() {
+    let mut p = planning(5);
+    let state = states::random_state(&p.env, 9).unwrap();
+    let plain = AnticipatorySettings {
+        samples: 60,
+        ..Default::default()
+    };
+    let aware = AnticipatorySettings {
+        cost_aware_filter: true,
+        ..plain.clone()
+    };
+    let mut planned_plain = 0;
+    for index in (0..p.tasks()).step_by(7) {
+        let a = anticipatory::plan(&mut p, &mut AwayFromHome, &state, index, &plain).unwrap();
+        let b = anticipatory::plan(&mut p, &mut AwayFromHome, &state, index, &aware).unwrap();
+        planned_plain += a.planned;
+        assert_eq!(b.candidates, a.candidates, "the same samples");
+        assert_eq!(b.planned, 0);
+        assert!(b.added.is_empty());
+        assert_eq!(b.plan.cost, b.myopic_cost);
+    }
+    assert!(planned_plain > 0);
+    assert_eq!(
+        anticipatory::least_extra_cost(&[Addition::At(0, 1), Addition::Water(0)]),
+        250.0
+    );
+}
+
 #[test]
 fn the_oracle_lowers_the_true_cost_now_plus_expected_next() {
     let mut p = planning(8);
