@@ -7,7 +7,10 @@
 # written, default docs/RESULTS.md),
 # ENVS (evaluation environments, default 500), STATES (labelled states per domain,
 # default 10000), EPOCHS (20), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
-# ORACLE_ENVS (environments for the oracle row, default 20: it plans every task per candidate).
+# ORACLE_ENVS (environments for the oracle row, default 20: it plans every task per candidate),
+# COST_AWARE_FILTER (1: evaluate with `foresight eval --cost-aware-filter`, about half the
+# evaluation time at some of anticipation's gain, docs/RESULTS.md; default 0: reference.md's
+# filter).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 envs=${ENVS:-500}
@@ -17,6 +20,7 @@ workers=${WORKERS:-2}
 samples=${SAMPLES:-200}
 prep_steps=${PREP_STEPS:-5000}
 oracle_envs=${ORACLE_ENVS:-20}
+filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 profile=${PROFILE:-release}   # PROFILE=quick-release: no LTO, for trying the script out
@@ -86,19 +90,20 @@ for domain in restaurant home; do
   src="src_$domain[@]"
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$envs" \
     --approaches myopic,anticipatory,prep-myopic,prep-anticipatory --samples "$samples" \
-    --prep-steps "$prep_steps" --workers "$workers" "${!src}" --out "$out/$domain-eval" || [ $? -eq 40 ]
+    --prep-steps "$prep_steps" --workers "$workers" "${!src}" "${filter[@]}" \
+    --out "$out/$domain-eval" || [ $? -eq 40 ]
   # The oracle row, with myopic and learned anticipatory on the same environments: the
   # learned planner's share of the oracle's reduction.
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$oracle_envs" \
     --approaches myopic,anticipatory,oracle-anticipatory --samples "$samples" --workers "$workers" \
-    "${!src}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
+    "${!src}" "${filter[@]}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
 done
 
 elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs scripts/reproduce-paper.sh\`"
+  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
   echo
   for domain in restaurant home; do
