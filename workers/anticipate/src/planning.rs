@@ -50,6 +50,19 @@ pub struct Plan {
     pub expanded: u64,
 }
 
+impl Plan {
+    /// The plan that does nothing from `state`.
+    pub fn empty_at(state: &State) -> Plan {
+        Plan {
+            ops: Vec::new(),
+            cost: 0,
+            end: state.clone(),
+            route: vec![state.robot],
+            expanded: 0,
+        }
+    }
+}
+
 /// An environment with its grounded task and compiled task goals.
 pub struct Planning {
     /// The environment.

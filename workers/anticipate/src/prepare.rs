@@ -128,13 +128,7 @@ pub fn plan_one_object_at_a_time(
     target: &State,
 ) -> Result<(Plan, bool), PlanError> {
     let changed = changed_placements(&planning.env, state, target);
-    let mut plan = Plan {
-        ops: Vec::new(),
-        cost: 0,
-        end: state.clone(),
-        route: vec![state.robot],
-        expanded: 0,
-    };
+    let mut plan = Plan::empty_at(state);
     for k in 1..=changed.len() {
         let mut parts = changed[..k].to_vec();
         parts.push(Goal::Atom(Atom::HandFree));
@@ -275,11 +269,8 @@ pub fn prepare(
         if reached > start_estimate - margin {
             declined = true;
             plan = Plan {
-                ops: Vec::new(),
-                cost: 0,
-                end: state.clone(),
-                route: vec![state.robot],
                 expanded: plan.expanded,
+                ..Plan::empty_at(state)
             };
         }
     }

@@ -183,6 +183,35 @@ impl Labeler {
         Self::default()
     }
 
+    /// Makes the job's environment (and preparation model) the loaded ones, keeping those
+    /// already loaded; the error is why the whole job fails.
+    fn load_for(&mut self, job: &Job) -> Result<(), String> {
+        if self.prepared.as_ref().is_none_or(|p| p.spec != job.env) {
+            self.prepared = None; // a failed load leaves nothing stale behind
+            self.prepared = Some(Prepared::new(&job.env, job.domain)?);
+        }
+        if let Some(prep) = &job.prepare {
+            let loaded = |(dir, m): &(PathBuf, Estimator)| {
+                *dir == prep.model && m.spec().weights_sha256 == prep.weights_sha256
+            };
+            if !self.model.as_ref().is_some_and(loaded) {
+                self.model = None; // likewise
+                let model = preparation_model(&prep.model, job.domain)?;
+                let found = &model.spec().weights_sha256;
+                if *found != prep.weights_sha256 {
+                    return Err(format!(
+                        "{}: the weights changed since the sweep read its configuration \
+                         (SHA-256 {found}, expected {})",
+                        prep.model.display(),
+                        prep.weights_sha256
+                    ));
+                }
+                self.model = Some((prep.model.clone(), model));
+            }
+        }
+        Ok(())
+    }
+
     /// Runs a job: every state of it labelled, or a failure saying why not.
     pub fn run(&mut self, job: &Job) -> JobResult {
         let start = Instant::now();
@@ -193,53 +222,14 @@ impl Labeler {
             failures: Vec::new(),
             micros: 0,
         };
-        if self.prepared.as_ref().is_none_or(|p| p.spec != job.env) {
-            self.prepared = None;
-            match Prepared::new(&job.env, job.domain) {
-                Ok(p) => self.prepared = Some(p),
-                Err(reason) => {
-                    result.failures.push(JobFailure {
-                        state_id: None,
-                        task_id: None,
-                        reason,
-                    });
-                    result.micros = start.elapsed().as_micros() as u64;
-                    return result;
-                }
-            }
-        }
-        if let Some(prep) = &job.prepare {
-            let loaded = |(dir, m): &(PathBuf, Estimator)| {
-                *dir == prep.model && m.spec().weights_sha256 == prep.weights_sha256
-            };
-            if !self.model.as_ref().is_some_and(loaded) {
-                self.model = None;
-                let model = preparation_model(&prep.model, job.domain).and_then(|m| {
-                    let found = &m.spec().weights_sha256;
-                    if *found == prep.weights_sha256 {
-                        Ok(m)
-                    } else {
-                        Err(format!(
-                            "{}: the weights changed since the sweep read its configuration \
-                             (SHA-256 {found}, expected {})",
-                            prep.model.display(),
-                            prep.weights_sha256
-                        ))
-                    }
-                });
-                match model {
-                    Ok(m) => self.model = Some((prep.model.clone(), m)),
-                    Err(reason) => {
-                        result.failures.push(JobFailure {
-                            state_id: None,
-                            task_id: None,
-                            reason,
-                        });
-                        result.micros = start.elapsed().as_micros() as u64;
-                        return result;
-                    }
-                }
-            }
+        if let Err(reason) = self.load_for(job) {
+            result.failures.push(JobFailure {
+                state_id: None,
+                task_id: None,
+                reason,
+            });
+            result.micros = start.elapsed().as_micros() as u64;
+            return result;
         }
         let prepared = self.prepared.as_mut().expect("prepared above");
         result.environment = Some(prepared.env.clone());
