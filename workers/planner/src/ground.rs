@@ -10,6 +10,8 @@ use crate::pddl::{Action, Condition, CostExpr, Domain, Effect, Problem, Term, Ty
 use std::collections::{BTreeSet, HashMap, HashSet};
 use std::sync::OnceLock;
 
+mod simple;
+
 /// Grounding failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GroundError {
@@ -181,6 +183,12 @@ fn dnf(f: &Gf) -> Result<Vec<Clause>, GroundError> {
 impl GroundTask {
     /// Grounds `domain` over the objects and static facts of `problem`.
     pub fn new(domain: &Domain, problem: &Problem) -> Result<Self, GroundError> {
+        Self::new_with(domain, problem, true)
+    }
+
+    /// [`GroundTask::new`], with simple schemas compiled (`compiled`, [`simple`]) or every
+    /// action through the general grounder (to check one against the other).
+    fn new_with(domain: &Domain, problem: &Problem, compiled: bool) -> Result<Self, GroundError> {
         if problem.domain != domain.name {
             return Err(GroundError::Mismatch(format!(
                 "the problem is for domain `{}`, not `{}`",
@@ -245,8 +253,12 @@ impl GroundTask {
                 .collect::<Result<Vec<_>, _>>()?;
             functions.insert((f.clone(), idx), *v);
         }
+        let mut compiler = simple::Compiler::new(&task, &functions);
         for action in &domain.actions {
-            task.ground_action(action, &functions, problem.minimize_total_cost)?;
+            let minimize = problem.minimize_total_cost;
+            if !(compiled && simple::ground_simple(&mut task, &mut compiler, action, minimize)?) {
+                task.ground_action(action, &functions, minimize)?;
+            }
         }
         Ok(task)
     }

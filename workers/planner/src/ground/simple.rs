@@ -1,0 +1,501 @@
+//! Grounding of simple action schemas, compiled once: a precondition that is a conjunction
+//! of literals and equalities, an effect that is a conjunction of adds, deletes and cost
+//! increases (both of the project's domains, and most STRIPS domains). Parameters are
+//! indices, atoms are predicate ids with argument slots, statics and cost functions are
+//! looked up by integer keys, and each static literal is checked once, as soon as its last
+//! parameter is bound. The general grounder resolved names through string maps at every
+//! binding, most of its 150–230 ms on a 31-location restaurant. Anything else (quantifiers,
+//! disjunctions, unknown names, so also every error) goes to the general grounder.
+//!
+//! The result is exactly the general grounder's: the same operators in the same order, and
+//! the same atoms interned in the same order (preconditions, then effects, skipped for a
+//! contradictory precondition), so atom ids, states and tie-breaking are unchanged.
+use super::{AtomId, GroundError, GroundTask, Operator, MAX_OPERATORS};
+use crate::hash::{FastMap, FastSet};
+use crate::pddl::{Action, Condition, CostExpr, Effect, Term};
+use std::collections::HashMap;
+
+/// An argument: a parameter's index or an object.
+#[derive(Debug, Clone, Copy)]
+enum Arg {
+    Param(usize),
+    Object(u32),
+}
+
+/// A predicate (by id into [`Compiler::predicates`]) applied to arguments.
+#[derive(Debug, Clone)]
+struct SlotAtom {
+    predicate: u32,
+    args: Vec<Arg>,
+}
+
+/// A precondition conjunct.
+#[derive(Debug, Clone)]
+enum Literal {
+    /// A static atom, required true or false.
+    Static(SlotAtom, bool),
+    /// A fluent atom, required true or false.
+    Fluent(SlotAtom, bool),
+    /// An equality, required to hold or not.
+    Equals(Arg, Arg, bool),
+}
+
+/// A cost increase.
+#[derive(Debug, Clone)]
+enum Cost {
+    Number(i64),
+    Function(u32, Vec<Arg>),
+}
+
+/// A compiled action schema.
+#[derive(Debug, Clone)]
+struct Schema {
+    literals: Vec<Literal>,
+    /// Per number of bound parameters, the static literals and equalities whose last
+    /// parameter is the one just bound (index 0: those without parameters).
+    checks_at: Vec<Vec<usize>>,
+    /// Adds (true) and deletes (false), in the effect's order.
+    effects: Vec<(SlotAtom, bool)>,
+    costs: Vec<Cost>,
+}
+
+/// Ids of predicate and function names, and the integer-keyed statics and function values.
+pub(super) struct Compiler {
+    predicates: Vec<String>,
+    predicate_ids: HashMap<String, u32>,
+    functions: HashMap<String, u32>,
+    /// Each static fact as [predicate id, args...].
+    statics: FastSet<Vec<u32>>,
+    /// Each function value as [function id, args...].
+    values: FastMap<Vec<u32>, i64>,
+    /// Fluent atoms interned so far, as [predicate id, args...].
+    interned: FastMap<Vec<u32>, AtomId>,
+}
+
+impl Compiler {
+    /// Integer keys for `task`'s statics and the problem's function values.
+    pub(super) fn new(task: &GroundTask, values: &HashMap<(String, Vec<u32>), i64>) -> Self {
+        let mut c = Compiler {
+            predicates: Vec::new(),
+            predicate_ids: HashMap::new(),
+            functions: HashMap::new(),
+            statics: FastSet::default(),
+            values: FastMap::default(),
+            interned: FastMap::default(),
+        };
+        for (p, args) in &task.statics {
+            let mut key = vec![c.predicate(p)];
+            key.extend_from_slice(args);
+            c.statics.insert(key);
+        }
+        for ((f, args), v) in values {
+            let next = c.functions.len() as u32;
+            let id = *c.functions.entry(f.clone()).or_insert(next);
+            let mut key = vec![id];
+            key.extend_from_slice(args);
+            c.values.insert(key, *v);
+        }
+        for (a, (p, args)) in task.atoms.iter().enumerate() {
+            let mut key = vec![c.predicate(p)];
+            key.extend_from_slice(args);
+            c.interned.insert(key, a as AtomId);
+        }
+        c
+    }
+
+    fn predicate(&mut self, name: &str) -> u32 {
+        if let Some(&id) = self.predicate_ids.get(name) {
+            return id;
+        }
+        let id = self.predicates.len() as u32;
+        self.predicates.push(name.to_string());
+        self.predicate_ids.insert(name.to_string(), id);
+        id
+    }
+
+    /// Compiles `action`, or `None` when it is not simple (module comment) or names
+    /// something unknown (the general grounder then reports it).
+    fn compile(&mut self, task: &GroundTask, action: &Action) -> Option<Schema> {
+        let mut params: HashMap<&str, usize> = HashMap::new();
+        for (i, p) in action.parameters.iter().enumerate() {
+            if params.insert(p.name.as_str(), i).is_some() {
+                return None;
+            }
+        }
+        let arg = |t: &Term| -> Option<Arg> {
+            match t {
+                Term::Var(v) => params.get(v.as_str()).map(|&i| Arg::Param(i)),
+                Term::Const(c) => task.object(c).map(Arg::Object),
+            }
+        };
+        let mut conjuncts = Vec::new();
+        flatten(&action.precondition, &mut conjuncts)?;
+        let mut literals = Vec::new();
+        for (c, positive) in conjuncts {
+            literals.push(match c {
+                Condition::Atom(a) => {
+                    let args = a.args.iter().map(arg).collect::<Option<Vec<_>>>()?;
+                    let atom = SlotAtom {
+                        predicate: self.predicate(&a.predicate),
+                        args,
+                    };
+                    if task.fluent_predicates.contains(&a.predicate) {
+                        Literal::Fluent(atom, positive)
+                    } else {
+                        Literal::Static(atom, positive)
+                    }
+                }
+                Condition::Equals(x, y) => Literal::Equals(arg(x)?, arg(y)?, positive),
+                _ => return None,
+            });
+        }
+        let last_param = |args: &[Arg]| {
+            args.iter()
+                .filter_map(|a| match a {
+                    Arg::Param(i) => Some(*i + 1),
+                    Arg::Object(_) => None,
+                })
+                .max()
+                .unwrap_or(0)
+        };
+        let mut checks_at = vec![Vec::new(); action.parameters.len() + 1];
+        for (i, l) in literals.iter().enumerate() {
+            match l {
+                Literal::Static(a, _) => checks_at[last_param(&a.args)].push(i),
+                Literal::Equals(x, y, _) => checks_at[last_param(&[*x, *y])].push(i),
+                Literal::Fluent(..) => {}
+            }
+        }
+        let mut effects = Vec::new();
+        let mut costs = Vec::new();
+        let mut stack = vec![&action.effect];
+        // Depth first, in order, as the general grounder walks it.
+        let mut ordered = Vec::new();
+        while let Some(e) = stack.pop() {
+            match e {
+                Effect::And(es) => stack.extend(es.iter().rev()),
+                other => ordered.push(other),
+            }
+        }
+        for e in ordered {
+            match e {
+                Effect::Add(a) | Effect::Delete(a) => {
+                    let args = a.args.iter().map(arg).collect::<Option<Vec<_>>>()?;
+                    let atom = SlotAtom {
+                        predicate: self.predicate(&a.predicate),
+                        args,
+                    };
+                    effects.push((atom, matches!(e, Effect::Add(_))));
+                }
+                Effect::IncreaseCost(CostExpr::Number(n)) => costs.push(Cost::Number(*n)),
+                Effect::IncreaseCost(CostExpr::Function(f, args, _)) => {
+                    let id = *self.functions.get(f)?;
+                    let args = args.iter().map(arg).collect::<Option<Vec<_>>>()?;
+                    costs.push(Cost::Function(id, args));
+                }
+                Effect::Forall(..) | Effect::And(_) => return None,
+            }
+        }
+        Some(Schema {
+            literals,
+            checks_at,
+            effects,
+            costs,
+        })
+    }
+}
+
+/// The literals of a conjunction (nested conjunctions flattened in order), or `None` when it
+/// has anything else.
+fn flatten<'a>(c: &'a Condition, out: &mut Vec<(&'a Condition, bool)>) -> Option<()> {
+    match c {
+        Condition::And(cs) => {
+            for c in cs {
+                flatten(c, out)?;
+            }
+        }
+        Condition::Atom(_) | Condition::Equals(..) => out.push((c, true)),
+        Condition::Not(inner) => match inner.as_ref() {
+            Condition::Atom(_) | Condition::Equals(..) => out.push((inner, false)),
+            _ => return None,
+        },
+        _ => return None,
+    }
+    Some(())
+}
+
+fn value(a: Arg, binding: &[u32]) -> u32 {
+    match a {
+        Arg::Param(i) => binding[i],
+        Arg::Object(o) => o,
+    }
+}
+
+/// Grounds `action` through a compiled schema; `Ok(false)` when it is not simple (nothing
+/// was grounded; the caller uses the general grounder).
+pub(super) fn ground_simple(
+    task: &mut GroundTask,
+    compiler: &mut Compiler,
+    action: &Action,
+    costs_count: bool,
+) -> Result<bool, GroundError> {
+    let Some(schema) = compiler.compile(task, action) else {
+        return Ok(false);
+    };
+    let domains: Vec<Vec<u32>> = action
+        .parameters
+        .iter()
+        .map(|p| task.of_type(&p.type_name))
+        .collect();
+    let mut g = Grounding {
+        schema: &schema,
+        domains: &domains,
+        binding: vec![0; action.parameters.len()],
+        key: Vec::new(),
+        action,
+        costs_count,
+    };
+    if !g.passes(compiler, 0) {
+        return Ok(true);
+    }
+    g.bind(task, compiler, 0)?;
+    Ok(true)
+}
+
+struct Grounding<'a> {
+    schema: &'a Schema,
+    domains: &'a [Vec<u32>],
+    binding: Vec<u32>,
+    key: Vec<u32>,
+    action: &'a Action,
+    costs_count: bool,
+}
+
+impl Grounding<'_> {
+    /// Whether the static literals and equalities that become decidable with `depth`
+    /// parameters bound hold.
+    fn passes(&mut self, compiler: &Compiler, depth: usize) -> bool {
+        for &i in &self.schema.checks_at[depth] {
+            let ok = match &self.schema.literals[i] {
+                Literal::Static(a, positive) => {
+                    self.key.clear();
+                    self.key.push(a.predicate);
+                    self.key
+                        .extend(a.args.iter().map(|&x| value(x, &self.binding)));
+                    compiler.statics.contains(self.key.as_slice()) == *positive
+                }
+                Literal::Equals(x, y, positive) => {
+                    (value(*x, &self.binding) == value(*y, &self.binding)) == *positive
+                }
+                Literal::Fluent(..) => true,
+            };
+            if !ok {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn bind(
+        &mut self,
+        task: &mut GroundTask,
+        compiler: &mut Compiler,
+        depth: usize,
+    ) -> Result<(), GroundError> {
+        if depth == self.binding.len() {
+            return self.emit(task, compiler);
+        }
+        for k in 0..self.domains[depth].len() {
+            self.binding[depth] = self.domains[depth][k];
+            if self.passes(compiler, depth + 1) {
+                self.bind(task, compiler, depth + 1)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn intern(&mut self, task: &mut GroundTask, compiler: &mut Compiler, a: &SlotAtom) -> AtomId {
+        self.key.clear();
+        self.key.push(a.predicate);
+        self.key
+            .extend(a.args.iter().map(|&x| value(x, &self.binding)));
+        if let Some(&id) = compiler.interned.get(self.key.as_slice()) {
+            return id;
+        }
+        let id = task.intern(
+            &compiler.predicates[a.predicate as usize],
+            self.key[1..].to_vec(),
+        );
+        compiler.interned.insert(self.key.clone(), id);
+        id
+    }
+
+    /// Adds the operator of the complete binding.
+    fn emit(&mut self, task: &mut GroundTask, compiler: &mut Compiler) -> Result<(), GroundError> {
+        let schema = self.schema;
+        let (mut pos, mut neg) = (Vec::new(), Vec::new());
+        for l in &schema.literals {
+            if let Literal::Fluent(a, positive) = l {
+                let id = self.intern(task, compiler, a);
+                if *positive {
+                    pos.push(id);
+                } else {
+                    neg.push(id);
+                }
+            }
+        }
+        pos.sort_unstable();
+        pos.dedup();
+        neg.sort_unstable();
+        neg.dedup();
+        if pos.iter().any(|p| neg.binary_search(p).is_ok()) {
+            return Ok(()); // p and not p: no operator, and no effects interned
+        }
+        let (mut add, mut del) = (Vec::new(), Vec::new());
+        for (a, is_add) in &schema.effects {
+            let id = self.intern(task, compiler, a);
+            if *is_add {
+                add.push(id);
+            } else {
+                del.push(id);
+            }
+        }
+        let mut cost: i64 = 0;
+        for c in &schema.costs {
+            cost += match c {
+                Cost::Number(n) => *n,
+                Cost::Function(f, args) => {
+                    self.key.clear();
+                    self.key.push(*f);
+                    self.key
+                        .extend(args.iter().map(|&x| value(x, &self.binding)));
+                    match compiler.values.get(self.key.as_slice()) {
+                        Some(v) => *v,
+                        None => {
+                            let name = compiler
+                                .functions
+                                .iter()
+                                .find(|(_, &id)| id == *f)
+                                .map(|(n, _)| n.as_str())
+                                .unwrap_or("?");
+                            let names: Vec<&str> = self.key[1..]
+                                .iter()
+                                .map(|&i| task.objects[i as usize].as_str())
+                                .collect();
+                            return Err(GroundError::Mismatch(format!(
+                                "no value for `({name} {})` in the problem's :init",
+                                names.join(" ")
+                            )));
+                        }
+                    }
+                }
+            };
+        }
+        let cost = if self.costs_count { cost as u64 } else { 1 };
+        add.sort_unstable();
+        add.dedup();
+        del.sort_unstable();
+        del.dedup();
+        del.retain(|d| add.binary_search(d).is_err());
+        if task.operators.len() >= MAX_OPERATORS {
+            return Err(GroundError::TooLarge(format!(
+                "more than {MAX_OPERATORS} operators"
+            )));
+        }
+        task.operators.push(Operator {
+            action: self.action.name.clone(),
+            args: self.binding.clone(),
+            pre_pos: pos,
+            pre_neg: neg,
+            add,
+            del,
+            cost,
+        });
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::GroundTask;
+    use crate::pddl::{parse_domain, parse_problem};
+    use crate::problem::{domain_text, problem_text};
+    use foresight_world::home::{self, HomeSettings};
+    use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+    use foresight_world::states;
+
+    /// Grounds `domain` and `problem` both ways and requires the same task.
+    fn same_both_ways(domain: &str, problem: &str) {
+        let d = parse_domain("d.pddl", domain).unwrap();
+        let p = parse_problem("p.pddl", problem).unwrap();
+        let fast = GroundTask::new_with(&d, &p, true);
+        let general = GroundTask::new_with(&d, &p, false);
+        match (fast, general) {
+            (Ok(f), Ok(g)) => {
+                assert_eq!(f.objects, g.objects);
+                assert_eq!(f.atoms, g.atoms);
+                assert_eq!(f.operators.len(), g.operators.len());
+                assert!(f.operators == g.operators, "operators differ");
+            }
+            (Err(f), Err(g)) => assert_eq!(f.to_string(), g.to_string()),
+            (f, g) => panic!("one failed: {:?} / {:?}", f.err(), g.err()),
+        }
+    }
+
+    #[test]
+    fn compiled_grounding_equals_the_general_one_on_the_project_domains() {
+        let envs = [
+            restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural),
+            restaurant::generate(4, RestaurantSettings::large(), LayoutSource::Procedural),
+            home::generate(3, HomeSettings { rooms: Some(4) }),
+        ];
+        for env in envs {
+            let env = env.unwrap();
+            let state = states::random_state(&env, 1).unwrap();
+            let t = &env.tasks.tasks[0].task;
+            let problem = problem_text(&env, &state, &t.id, &t.goal);
+            same_both_ways(domain_text(env.domain), &problem);
+        }
+    }
+
+    const DOMAIN: &str = "(define (domain d)
+      (:requirements :strips :typing :negative-preconditions :equality
+                     :existential-preconditions :action-costs)
+      (:types block place - object)
+      (:constants table - place)
+      (:predicates (on ?b - block ?p - object) (clear ?x - object) (heavy ?b - block)
+                   (near ?p ?q - place) (marked ?x - object))
+      (:functions (weight ?b - block) (total-cost))
+      (:action move
+        :parameters (?b - block ?from ?to - object)
+        :precondition (and (on ?b ?from) (clear ?b) (clear ?to) (not (= ?from ?to))
+                           (not (= ?b ?to)) (not (heavy ?b)))
+        :effect (and (not (on ?b ?from)) (on ?b ?to) (clear ?from) (not (clear ?to))
+                     (increase (total-cost) (weight ?b))))
+      (:action mark
+        :parameters (?x - object ?p - place)
+        :precondition (and (near table ?p) (not (marked ?x)) (marked ?x))
+        :effect (marked ?x))
+      (:action lift
+        :parameters (?b - block)
+        :precondition (and (heavy ?b) (exists (?p - place) (on ?b ?p)))
+        :effect (and (clear ?b) (increase (total-cost) 3))))";
+
+    #[test]
+    fn compiled_grounding_equals_the_general_one_on_other_domains() {
+        let problem = "(define (problem p) (:domain d)
+          (:objects a b c - block p q - place)
+          (:init (on a table) (on b a) (on c p) (clear b) (clear c) (clear q) (heavy c)
+                 (near table p) (near p q)
+                 (= (weight a) 2) (= (weight b) 3) (= (weight c) 5) (= (total-cost) 0))
+          (:goal (on a b)) (:metric minimize (total-cost)))";
+        same_both_ways(DOMAIN, problem);
+        // A missing cost value: the same error either way.
+        same_both_ways(DOMAIN, &problem.replace("(= (weight b) 3)", ""));
+        // Without the metric every operator costs 1.
+        same_both_ways(
+            DOMAIN,
+            &problem.replace("(:metric minimize (total-cost))", ""),
+        );
+    }
+}
