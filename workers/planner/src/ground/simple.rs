@@ -68,8 +68,23 @@ pub(super) struct Compiler {
     statics: FastSet<Vec<u32>>,
     /// Each function value as [function id, args...].
     values: FastMap<Vec<u32>, i64>,
-    /// Fluent atoms interned so far, as [predicate id, args...].
-    interned: FastMap<Vec<u32>, AtomId>,
+    /// Fluent atoms interned so far, by [`packed`] key where the atom fits one, else as
+    /// [predicate id, args...].
+    interned: FastMap<u64, AtomId>,
+    interned_wide: FastMap<Vec<u32>, AtomId>,
+}
+
+/// An atom's key as one word: the predicate id and up to three arguments, 16 bits each
+/// (`None` for wider atoms). Interning looks up every atom of every operator, and a word
+/// hashes and compares in a fraction of a vector's time.
+fn packed(key: &[u32]) -> Option<u64> {
+    if key.len() > 4 || key.iter().any(|&k| k >= 1 << 16) {
+        return None;
+    }
+    Some(
+        key.iter()
+            .fold(key.len() as u64, |acc, &k| acc << 16 | k as u64),
+    )
 }
 
 impl Compiler {
@@ -82,6 +97,7 @@ impl Compiler {
             statics: FastSet::default(),
             values: FastMap::default(),
             interned: FastMap::default(),
+            interned_wide: FastMap::default(),
         };
         for (p, args) in &task.statics {
             let mut key = vec![c.predicate(p)];
@@ -98,9 +114,23 @@ impl Compiler {
         for (a, (p, args)) in task.atoms.iter().enumerate() {
             let mut key = vec![c.predicate(p)];
             key.extend_from_slice(args);
-            c.interned.insert(key, a as AtomId);
+            c.remember(key, a as AtomId);
         }
         c
+    }
+
+    fn remember(&mut self, key: Vec<u32>, id: AtomId) {
+        match packed(&key) {
+            Some(k) => self.interned.insert(k, id),
+            None => self.interned_wide.insert(key, id),
+        };
+    }
+
+    fn lookup(&self, key: &[u32]) -> Option<AtomId> {
+        match packed(key) {
+            Some(k) => self.interned.get(&k).copied(),
+            None => self.interned_wide.get(key).copied(),
+        }
     }
 
     fn predicate(&mut self, name: &str) -> u32 {
@@ -319,14 +349,14 @@ impl Grounding<'_> {
         self.key.push(a.predicate);
         self.key
             .extend(a.args.iter().map(|&x| value(x, &self.binding)));
-        if let Some(&id) = compiler.interned.get(self.key.as_slice()) {
+        if let Some(id) = compiler.lookup(&self.key) {
             return id;
         }
         let id = task.intern(
             &compiler.predicates[a.predicate as usize],
             self.key[1..].to_vec(),
         );
-        compiler.interned.insert(self.key.clone(), id);
+        compiler.remember(self.key.clone(), id);
         id
     }
 
