@@ -55,6 +55,10 @@ pub fn plan(a: PlanArgs) -> Outcome {
     // Per-environment work, like grounding: a sweep does it once for all its searches.
     task.build_index();
     let indexed = started.elapsed() - parsed - grounded;
+    // The process ends after this command: leave the task's allocations (a Vec or four per
+    // operator, tens of thousands of operators) to the OS rather than free them one by one,
+    // a tenth of a large restaurant's run.
+    let task = std::mem::ManuallyDrop::new(task);
     let config = SearchConfig {
         kind: match a.search {
             SearchArg::Astar => SearchKind::Astar,
