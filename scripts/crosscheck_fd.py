@@ -164,10 +164,16 @@ def main():
     n = len(rows)
     print(f"solved: ours {sum(o['status'] == 'solved' for _, o, _ in rows)}/{n}; " + "; ".join(
         f"FD {c} {sum(f[c]['status'] == 'solved' for _, _, f in rows)}/{n}" for c in configs))
-    both = [(o, f["astar(ff())"]) for _, o, f in rows if o["status"] == "solved" and f["astar(ff())"]["status"] == "solved"]
+    both = [(f"{p['env']} {p['task']}", o, f["astar(ff())"]) for p, o, f in rows
+            if o["status"] == "solved" and f["astar(ff())"]["status"] == "solved"]
     if both:
-        ratios = [ff["wall"] / o["wall"] for o, ff in both]
-        print(f"FD astar(ff()) wall / ours wall where both solve ({len(both)}): median {statistics.median(ratios):.1f}x, min {min(ratios):.1f}x")
+        ratios = sorted((ff["wall"] / o["wall"], name) for name, o, ff in both)
+        values = [r for r, _ in ratios]
+        print(f"FD astar(ff()) wall / ours wall where both solve ({len(both)}): median {statistics.median(values):.1f}x, "
+              f"min {min(values):.1f}x, at least 100x on {sum(r >= 100 for r in values)}")
+        for r, name in ratios:
+            if r < 100:
+                print(f"  under 100x: {r:6.1f}x {name}")
     lm = [(o, f["astar(lmcut())"]) for _, o, f in rows if o["status"] == "solved" and f["astar(lmcut())"]["status"] == "solved"]
     if lm:
         ratios = [x["wall"] / o["wall"] for o, x in lm]
