@@ -5,6 +5,8 @@
 //! Static predicates (never in an effect) are evaluated during grounding, quantifiers are
 //! expanded over the typed objects, and each precondition is put in disjunctive normal form:
 //! one operator per disjunct, each a conjunction of positive and negative fluent literals.
+//! Conjunctive schemas (both project domains) go through a compiled grounder instead
+//! (`ground/simple.rs`), which gives exactly the same task about ten times faster.
 use crate::index::TaskIndex;
 use crate::pddl::{Action, Condition, CostExpr, Domain, Effect, Problem, Term, Typed};
 use std::collections::{BTreeSet, HashMap, HashSet};
