@@ -528,4 +528,142 @@ mod tests {
             &problem.replace("(:metric minimize (total-cost))", ""),
         );
     }
+
+    /// A random STRIPS domain and problem from `seed`: predicates of arity 0–2 (the last
+    /// two never in an effect, so static), actions whose preconditions mix static and fluent
+    /// literals of both signs, equalities and constants, and costs from a function.
+    fn random_pddl(seed: u64) -> (String, String) {
+        let mut x = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut next = |n: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % n
+        };
+        let types = ["ta", "tb", "object"];
+        let arity: Vec<u64> = (0..5).map(|_| next(3)).collect();
+        let arg_types: Vec<Vec<&str>> = arity
+            .iter()
+            .map(|&a| (0..a).map(|_| types[next(3) as usize]).collect())
+            .collect();
+        let mut domain = String::from(
+            "(define (domain r) (:requirements :strips :typing :negative-preconditions \
+             :equality :action-costs) (:types ta tb - object) (:constants k - ta) (:predicates",
+        );
+        for (p, ts) in arg_types.iter().enumerate() {
+            domain += &format!(" (p{p}");
+            for (j, t) in ts.iter().enumerate() {
+                domain += &format!(" ?x{j} - {t}");
+            }
+            domain += ")";
+        }
+        domain += ") (:functions (w ?a - ta) (total-cost))";
+        for a in 0..1 + next(3) {
+            let params: Vec<&str> = (0..next(4)).map(|_| types[next(3) as usize]).collect();
+            let term = |next: &mut dyn FnMut(u64) -> u64| {
+                if params.is_empty() || next(6) == 0 {
+                    "k".to_string()
+                } else {
+                    format!("?v{}", next(params.len() as u64))
+                }
+            };
+            let atom = |next: &mut dyn FnMut(u64) -> u64, p: usize| {
+                let args: Vec<String> = (0..arity[p]).map(|_| term(next)).collect();
+                format!("(p{p} {})", args.join(" "))
+            };
+            let mut pre = Vec::new();
+            for _ in 0..next(5) {
+                let lit = if next(5) == 0 {
+                    format!("(= {} {})", term(&mut next), term(&mut next))
+                } else {
+                    let p = next(5) as usize;
+                    atom(&mut next, p)
+                };
+                pre.push(if next(3) == 0 {
+                    format!("(not {lit})")
+                } else {
+                    lit
+                });
+            }
+            let mut eff = Vec::new();
+            for _ in 0..1 + next(3) {
+                let p = next(3) as usize;
+                let lit = atom(&mut next, p);
+                eff.push(if next(2) == 0 {
+                    format!("(not {lit})")
+                } else {
+                    lit
+                });
+            }
+            let cost_param = params.iter().position(|&t| t == "ta");
+            eff.push(match cost_param {
+                Some(i) if next(2) == 0 => format!("(increase (total-cost) (w ?v{i}))"),
+                _ => format!("(increase (total-cost) {})", next(5)),
+            });
+            domain += &format!(" (:action a{a} :parameters (");
+            for (i, t) in params.iter().enumerate() {
+                domain += &format!(" ?v{i} - {t}");
+            }
+            domain += &format!(
+                ") :precondition (and {}) :effect (and {}))",
+                pre.join(" "),
+                eff.join(" ")
+            );
+        }
+        domain += ")";
+        let (na, nb) = (1 + next(3), next(3));
+        let mut objects: Vec<(String, &str)> = vec![("k".into(), "ta")];
+        objects.extend((0..na).map(|i| (format!("a{i}"), "ta")));
+        objects.extend((0..nb).map(|i| (format!("b{i}"), "tb")));
+        let mut init = Vec::new();
+        for (p, ts) in arg_types.iter().enumerate() {
+            let fits = |t: &str, o: &(String, &str)| t == "object" || o.1 == t;
+            let choices: Vec<Vec<&String>> = ts
+                .iter()
+                .map(|t| {
+                    objects
+                        .iter()
+                        .filter(|o| fits(t, o))
+                        .map(|o| &o.0)
+                        .collect()
+                })
+                .collect();
+            if choices.iter().any(|c| c.is_empty()) {
+                continue;
+            }
+            for _ in 0..next(4) {
+                let args: Vec<&str> = choices
+                    .iter()
+                    .map(|c| c[next(c.len() as u64) as usize].as_str())
+                    .collect();
+                init.push(format!("(p{p} {})", args.join(" ")));
+            }
+        }
+        for (o, t) in &objects {
+            // Sometimes a value is missing: both grounders must report it the same way.
+            if *t == "ta" && next(8) != 0 {
+                init.push(format!("(= (w {o}) {})", next(9)));
+            }
+        }
+        let declared: Vec<String> = objects[1..]
+            .iter()
+            .map(|(o, t)| format!("{o} - {t}"))
+            .collect();
+        let problem = format!(
+            "(define (problem q) (:domain r) (:objects {}) (:init {} (= (total-cost) 0)) \
+             (:goal (and)) (:metric minimize (total-cost)))",
+            declared.join(" "),
+            init.join(" ")
+        );
+        (domain, problem)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, ..Default::default() })]
+        #[test]
+        fn compiled_grounding_equals_the_general_one_on_random_domains(seed in proptest::prelude::any::<u64>()) {
+            let (domain, problem) = random_pddl(seed);
+            same_both_ways(&domain, &problem);
+        }
+    }
 }
