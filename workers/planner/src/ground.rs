@@ -561,35 +561,16 @@ impl GroundTask {
         for c in &eff.2 {
             cost += match c {
                 GroundCost::Number(n) => *n,
-                GroundCost::Function(f, idx) => {
-                    *functions.get(&(f.clone(), idx.clone())).ok_or_else(|| {
-                        let names: Vec<&str> = idx
-                            .iter()
-                            .map(|&i| self.objects[i as usize].as_str())
-                            .collect();
-                        GroundError::Mismatch(format!(
-                            "no value for `({f} {})` in the problem's :init",
-                            names.join(" ")
-                        ))
-                    })?
-                }
+                GroundCost::Function(f, idx) => *functions
+                    .get(&(f.clone(), idx.clone()))
+                    .ok_or_else(|| self.missing_value(f, idx))?,
             };
         }
         let cost = if costs { cost as u64 } else { 1 };
         let args: Vec<u32> = action.parameters.iter().map(|p| b[&p.name]).collect();
-        let (mut add, mut del) = (eff.0, eff.1);
-        add.sort_unstable();
-        add.dedup();
-        del.sort_unstable();
-        del.dedup();
-        del.retain(|d| add.binary_search(d).is_err());
+        let (add, del) = normalized_effects(eff.0, eff.1);
         for (pos, neg) in clauses {
-            if self.operators.len() >= MAX_OPERATORS {
-                return Err(GroundError::TooLarge(format!(
-                    "more than {MAX_OPERATORS} operators"
-                )));
-            }
-            self.operators.push(Operator {
+            self.push_operator(Operator {
                 action: action.name.clone(),
                 args: args.clone(),
                 pre_pos: pos.into_iter().collect(),
@@ -597,9 +578,32 @@ impl GroundTask {
                 add: add.clone(),
                 del: del.clone(),
                 cost,
-            });
+            })?;
         }
         Ok(())
+    }
+
+    /// Adds a grounded operator, unless grounding has already made [`MAX_OPERATORS`].
+    fn push_operator(&mut self, op: Operator) -> Result<(), GroundError> {
+        if self.operators.len() >= MAX_OPERATORS {
+            return Err(GroundError::TooLarge(format!(
+                "more than {MAX_OPERATORS} operators"
+            )));
+        }
+        self.operators.push(op);
+        Ok(())
+    }
+
+    /// The error for a cost function `f` without a value for the objects `args`.
+    fn missing_value(&self, f: &str, args: &[u32]) -> GroundError {
+        let names: Vec<&str> = args
+            .iter()
+            .map(|&i| self.objects[i as usize].as_str())
+            .collect();
+        GroundError::Mismatch(format!(
+            "no value for `({f} {})` in the problem's :init",
+            names.join(" ")
+        ))
     }
 
     /// The state where exactly the fluent atoms of `problem`'s `:init` hold.
@@ -645,6 +649,17 @@ impl GroundTask {
         s.push(')');
         s
     }
+}
+
+/// An operator's adds and deletes sorted and without repeats; an atom both added and
+/// deleted is only added (it ends true).
+fn normalized_effects(mut add: Vec<AtomId>, mut del: Vec<AtomId>) -> (Vec<AtomId>, Vec<AtomId>) {
+    add.sort_unstable();
+    add.dedup();
+    del.sort_unstable();
+    del.dedup();
+    del.retain(|d| add.binary_search(d).is_err());
+    (add, del)
 }
 
 fn simplify(parts: Vec<Gf>, is_and: bool) -> Gf {

@@ -10,7 +10,7 @@
 //! The result is exactly the general grounder's: the same operators in the same order, and
 //! the same atoms interned in the same order (preconditions, then effects, skipped for a
 //! contradictory precondition), so atom ids, states and tie-breaking are unchanged.
-use super::{AtomId, GroundError, GroundTask, Operator, MAX_OPERATORS};
+use super::{normalized_effects, AtomId, GroundError, GroundTask, Operator};
 use crate::hash::{FastMap, FastSet};
 use crate::pddl::{Action, Condition, CostExpr, Effect, Term};
 use std::collections::HashMap;
@@ -64,6 +64,7 @@ pub(super) struct Compiler {
     predicates: Vec<String>,
     predicate_ids: HashMap<String, u32>,
     functions: HashMap<String, u32>,
+    function_names: Vec<String>,
     /// Each static fact as [predicate id, args...].
     statics: FastSet<Vec<u32>>,
     /// Each function value as [function id, args...].
@@ -94,6 +95,7 @@ impl Compiler {
             predicates: Vec::new(),
             predicate_ids: HashMap::new(),
             functions: HashMap::new(),
+            function_names: Vec::new(),
             statics: FastSet::default(),
             values: FastMap::default(),
             interned: FastMap::default(),
@@ -106,7 +108,10 @@ impl Compiler {
         }
         for ((f, args), v) in values {
             let next = c.functions.len() as u32;
-            let id = *c.functions.entry(f.clone()).or_insert(next);
+            let id = *c.functions.entry(f.clone()).or_insert_with(|| {
+                c.function_names.push(f.clone());
+                next
+            });
             let mut key = vec![id];
             key.extend_from_slice(args);
             c.values.insert(key, *v);
@@ -302,16 +307,21 @@ struct Grounding<'a> {
 }
 
 impl Grounding<'_> {
+    /// Sets `key` to [`head`, the bound values of `args`...].
+    fn fill_key(&mut self, head: u32, args: &[Arg]) {
+        self.key.clear();
+        self.key.push(head);
+        self.key
+            .extend(args.iter().map(|&x| value(x, &self.binding)));
+    }
+
     /// Whether the static literals and equalities that become decidable with `depth`
     /// parameters bound hold.
     fn passes(&mut self, compiler: &Compiler, depth: usize) -> bool {
         for &i in &self.schema.checks_at[depth] {
             let ok = match &self.schema.literals[i] {
                 Literal::Static(a, positive) => {
-                    self.key.clear();
-                    self.key.push(a.predicate);
-                    self.key
-                        .extend(a.args.iter().map(|&x| value(x, &self.binding)));
+                    self.fill_key(a.predicate, &a.args);
                     compiler.statics.contains(self.key.as_slice()) == *positive
                 }
                 Literal::Equals(x, y, positive) => {
@@ -345,10 +355,7 @@ impl Grounding<'_> {
     }
 
     fn intern(&mut self, task: &mut GroundTask, compiler: &mut Compiler, a: &SlotAtom) -> AtomId {
-        self.key.clear();
-        self.key.push(a.predicate);
-        self.key
-            .extend(a.args.iter().map(|&x| value(x, &self.binding)));
+        self.fill_key(a.predicate, &a.args);
         if let Some(id) = compiler.lookup(&self.key) {
             return id;
         }
@@ -395,44 +402,20 @@ impl Grounding<'_> {
             cost += match c {
                 Cost::Number(n) => *n,
                 Cost::Function(f, args) => {
-                    self.key.clear();
-                    self.key.push(*f);
-                    self.key
-                        .extend(args.iter().map(|&x| value(x, &self.binding)));
+                    self.fill_key(*f, args);
                     match compiler.values.get(self.key.as_slice()) {
                         Some(v) => *v,
                         None => {
-                            let name = compiler
-                                .functions
-                                .iter()
-                                .find(|(_, &id)| id == *f)
-                                .map(|(n, _)| n.as_str())
-                                .unwrap_or("?");
-                            let names: Vec<&str> = self.key[1..]
-                                .iter()
-                                .map(|&i| task.objects[i as usize].as_str())
-                                .collect();
-                            return Err(GroundError::Mismatch(format!(
-                                "no value for `({name} {})` in the problem's :init",
-                                names.join(" ")
-                            )));
+                            let name = &compiler.function_names[*f as usize];
+                            return Err(task.missing_value(name, &self.key[1..]));
                         }
                     }
                 }
             };
         }
         let cost = if self.costs_count { cost as u64 } else { 1 };
-        add.sort_unstable();
-        add.dedup();
-        del.sort_unstable();
-        del.dedup();
-        del.retain(|d| add.binary_search(d).is_err());
-        if task.operators.len() >= MAX_OPERATORS {
-            return Err(GroundError::TooLarge(format!(
-                "more than {MAX_OPERATORS} operators"
-            )));
-        }
-        task.operators.push(Operator {
+        let (add, del) = normalized_effects(add, del);
+        task.push_operator(Operator {
             action: self.action.name.clone(),
             args: self.binding.clone(),
             pre_pos: pos,
@@ -440,8 +423,7 @@ impl Grounding<'_> {
             add,
             del,
             cost,
-        });
-        Ok(())
+        })
     }
 }
 
