@@ -353,8 +353,9 @@ pub struct PlanArgs {
     /// optimality either way).
     #[arg(long)]
     pub no_pruning: bool,
-    /// Lazy evaluation for `--search wastar|gbfs`: successors are evaluated when taken from
-    /// the queue, not when generated (ignored by A*).
+    /// Lazy evaluation: successors are evaluated when taken from the queue, not when
+    /// generated (`--search astar`: queued with an admissible bound from their parent,
+    /// still optimal; the default configuration always does this).
     #[arg(long)]
     pub lazy: bool,
 }

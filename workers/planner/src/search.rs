@@ -39,10 +39,11 @@ pub struct SearchConfig {
     pub memory_limit: Option<u64>,
     /// Leave out the operators of objects no plan needs ([`crate::prune`]; keeps optimality).
     pub prune_objects: bool,
-    /// Lazy (deferred) evaluation for weighted A* and greedy search: successors are queued
+    /// Lazy (deferred) evaluation. Weighted A* and greedy search: successors are queued
     /// with their parent's estimate and evaluated only when taken from the queue, so a state
-    /// costs one evaluation instead of one per sibling. Ignored by A*, whose optimality needs
-    /// each state's own estimate.
+    /// costs one evaluation instead of one per sibling. A*: successors are queued with an
+    /// admissible bound from their parent's evaluation and evaluated when they come out
+    /// first (still optimal; [`optimal_portfolio`] always uses it).
     pub lazy: bool,
     /// Predicates whose atoms hadd and FF leave out of their relaxation
     /// ([`RelaxedTask::without_predicates`]): faster estimates where the atoms multiply
@@ -164,8 +165,12 @@ pub fn search_with_work_limit(
         own_successors = SuccessorGenerator::new(task, &pruning.kept);
         &own_successors
     };
-    let lazy = config.lazy && config.kind != SearchKind::Astar;
-    let outcome = if lazy { run_lazy } else { run }(
+    let runner = match (config.kind, config.lazy) {
+        (SearchKind::Astar, true) => run_deferred,
+        (_, true) => run_lazy,
+        (_, false) => run,
+    };
+    let outcome = runner(
         task,
         successors,
         init,
@@ -483,6 +488,187 @@ fn run(
     }
 }
 
+/// A* with deferred evaluation: a generated state enters the queue with a lower bound
+/// from its parent's evaluation ([`Heuristic::successor_bound`]), and is evaluated only
+/// when it comes out first. If its own estimate is higher it goes back with that, else it is
+/// expanded at once. Every key stays a lower bound on the cost of a plan through its state,
+/// so a goal taken from the queue is optimal, as in [`run`]; states whose bound already
+/// keeps them in the queue past the goal are never evaluated. A state keeps the larger of
+/// its bound and its estimate (both admissible).
+#[allow(clippy::too_many_arguments)]
+fn run_deferred(
+    task: &GroundTask,
+    successors: &SuccessorGenerator,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+    h: &mut dyn Heuristic,
+    stats: &mut SearchStats,
+    limits: Limits,
+) -> Outcome {
+    let start = limits.start;
+    if goal.clauses.is_empty() {
+        return Outcome::Unsolvable;
+    }
+    let words = task.state_words();
+    let mut root = init.clone();
+    root.resize(words, 0);
+    let mut states: Vec<State> = Vec::new();
+    let mut index: StateMap = StateMap::default();
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut evaluated: Vec<bool> = Vec::new();
+    // (f, h, insertion counter, node): f = g + h, ties to the smaller h, then the older.
+    let mut open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
+    let mut counter = 0u64;
+    // Bounds for the successors of states evaluated but sent back, by node: (operator,
+    // bound), computed while their evaluation was the heuristic's last.
+    let mut bounds_of: FastMap<u32, Vec<(u32, u64)>> = FastMap::default();
+    let mut bounds_now: Vec<(u32, u64)> = Vec::new();
+    let mut applicable_now: Vec<u32> = Vec::new();
+    let mut next: State = Vec::with_capacity(words);
+    let bytes_per_state = (words * 8 + 64) as u64;
+    states.push(root.clone());
+    index.insert(root, 0);
+    nodes.push(Node {
+        state: 0,
+        g: 0,
+        parent: u32::MAX,
+        op: u32::MAX,
+        h: 0,
+        closed: false,
+    });
+    // The root is evaluated first, as in the other searches (the initial estimate, and a
+    // dead end found before anything is stored).
+    let e = h.evaluate(&states[0]);
+    stats.evaluated += 1;
+    stats.initial_h = e.value;
+    let Some(h0) = e.value else {
+        return Outcome::Unsolvable;
+    };
+    nodes[0].h = h0;
+    evaluated.push(true);
+    successors.applicable(task, &states[0], &mut applicable_now);
+    let root_bounds = applicable_now
+        .iter()
+        .map(|&oi| {
+            (
+                oi,
+                h.successor_bound(oi, task.operators[oi as usize].cost, h0),
+            )
+        })
+        .collect();
+    bounds_of.insert(0, root_bounds);
+    open.push(Reverse((h0, h0, counter, 0)));
+    loop {
+        let Some(Reverse((f, _, _, id))) = open.pop() else {
+            return Outcome::Unsolvable;
+        };
+        let id = id as usize;
+        // Closed, or an older entry of a state since reached more cheaply or re-keyed.
+        if nodes[id].closed || f != nodes[id].g.saturating_add(nodes[id].h) {
+            continue;
+        }
+        let state = states[nodes[id].state as usize].clone();
+        if is_goal(goal, &state) {
+            return plan_to(task, &nodes, id);
+        }
+        if let Some(stop) = limit_reached(config, stats, states.len(), bytes_per_state, start) {
+            return stop;
+        }
+        let g = nodes[id].g;
+        successors.applicable(task, &state, &mut applicable_now);
+        let fresh = !evaluated[id];
+        if fresh {
+            if limits.work.is_some_and(|w| h.work() >= w) {
+                return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
+            }
+            let e = h.evaluate(&state);
+            stats.evaluated += 1;
+            evaluated[id] = true;
+            let Some(hv) = e.value else {
+                // A dead end: never expanded, never queued again.
+                nodes[id].closed = true;
+                nodes[id].h = u64::MAX;
+                continue;
+            };
+            let hv = hv.max(nodes[id].h);
+            bounds_now.clear();
+            bounds_now.extend(applicable_now.iter().map(|&oi| {
+                let cost = task.operators[oi as usize].cost;
+                (oi, h.successor_bound(oi, cost, hv))
+            }));
+            if hv > nodes[id].h {
+                nodes[id].h = hv;
+                counter += 1;
+                open.push(Reverse((g + hv, hv, counter, id as u32)));
+                // Expanded now only if nothing else comes first.
+                if open.peek().is_some_and(|Reverse(top)| top.3 != id as u32) {
+                    bounds_of.insert(id as u32, std::mem::take(&mut bounds_now));
+                    continue;
+                }
+                open.pop();
+            }
+        } else {
+            match bounds_of.remove(&(id as u32)) {
+                Some(b) => bounds_now = b,
+                None => {
+                    // Reopened after its expansion: the parent bound of any admissible h.
+                    let hv = nodes[id].h;
+                    bounds_now.clear();
+                    bounds_now.extend(
+                        applicable_now
+                            .iter()
+                            .map(|&oi| (oi, hv.saturating_sub(task.operators[oi as usize].cost))),
+                    );
+                }
+            }
+        }
+        nodes[id].closed = true;
+        stats.expanded += 1;
+        for &(oi, bound) in &bounds_now {
+            let op = &task.operators[oi as usize];
+            apply_into(&state, op, &mut next);
+            stats.generated += 1;
+            let ng = g + op.cost;
+            if let Some(&sid) = index.get(next.as_slice()) {
+                let nid = sid as usize;
+                let node = &mut nodes[nid];
+                if node.h == u64::MAX || ng >= node.g {
+                    continue;
+                }
+                if node.closed {
+                    stats.reopened += 1;
+                    node.closed = false;
+                }
+                node.g = ng;
+                node.parent = id as u32;
+                node.op = oi;
+                node.h = node.h.max(bound);
+                counter += 1;
+                open.push(Reverse((ng + node.h, node.h, counter, sid)));
+                continue;
+            }
+            if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
+                return Outcome::Timeout;
+            }
+            let nid = states.len() as u32;
+            states.push(next.clone());
+            index.insert(next.clone(), nid);
+            nodes.push(Node {
+                state: nid,
+                g: ng,
+                parent: id as u32,
+                op: oi,
+                h: bound,
+                closed: false,
+            });
+            evaluated.push(false);
+            counter += 1;
+            open.push(Reverse((ng + bound, bound, counter, nid)));
+        }
+    }
+}
+
 /// The plan that reaches node `id`: operator indices from the root, and their cost.
 fn plan_to(task: &GroundTask, nodes: &[Node], id: usize) -> Outcome {
     let mut plan = Vec::new();
@@ -734,7 +920,10 @@ pub const PORTFOLIO_HMAX_WORK: u64 = 1_000_000_000;
 /// Optimal planning with two admissible configurations in turn: A* + hmax (cheap per state,
 /// enough when the relaxation is nearly exact, e.g. single placements in large homes) for
 /// [`PORTFOLIO_HMAX_EXPANSIONS`] expansions or [`PORTFOLIO_HMAX_WORK`] units of heuristic
-/// work, then A* + LM-cut for the rest. Both are optimal, so the plan is; an Unsolvable from
+/// work, then A* + LM-cut for the rest, both with deferred evaluation (`lazy`: a state is
+/// evaluated only when its parent's bound brings it to the front of the queue, and LM-cut's
+/// bound for a successor keeps the cuts that miss its operator: 15-27% fewer evaluations on
+/// the hard corpus problems). Both are optimal, so the plan is; an Unsolvable from
 /// either is final. The switch does not depend on time, so the plan found is the same on any
 /// machine (unless the overall time limit ends the search).
 pub fn optimal_portfolio(
@@ -758,7 +947,7 @@ pub fn optimal_portfolio(
         ),
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
-        lazy: false,
+        lazy: true,
         relaxation_ignores: Vec::new(),
         relaxation_spares: Vec::new(),
     };
@@ -780,7 +969,7 @@ pub fn optimal_portfolio(
             .map(|l| l.saturating_sub(stats.expanded)),
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
-        lazy: false,
+        lazy: true,
         relaxation_ignores: Vec::new(),
         relaxation_spares: Vec::new(),
     };

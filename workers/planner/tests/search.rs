@@ -238,9 +238,80 @@ proptest! {
                 prop_assert_eq!(matches!(e, Outcome::Solved { .. }), matches!(l, Outcome::Solved { .. }));
             }
         }
-        let lazy_astar = SearchConfig { lazy: true, ..astar(HeuristicKind::Lmcut) };
-        prop_assert_eq!(solve(&p, &lazy_astar).0, optimal);
+        // Lazy A* is A* with deferred evaluation: the same optimum (the plan may differ).
+        for h in [HeuristicKind::Lmcut, HeuristicKind::Hmax] {
+            let (deferred, h0) = solve(&p, &SearchConfig { lazy: true, ..astar(h) });
+            match (&optimal, &deferred) {
+                (Outcome::Solved { cost: c, .. }, Outcome::Solved { cost: d, .. }) => prop_assert_eq!(c, d),
+                (Outcome::Unsolvable, Outcome::Unsolvable) => {}
+                other => prop_assert!(false, "deferred A* with {:?}: {:?}", h, other),
+            }
+            prop_assert_eq!(h0, solve(&p, &astar(h)).1);
+        }
     }
+
+    /// LM-cut's bound on a successor (the cuts that miss the operator) never exceeds the
+    /// successor's optimal cost, and is at least the bound any admissible estimate gives,
+    /// h minus the operator's cost; from the initial state and from the states along an
+    /// optimal plan.
+    #[test]
+    fn lmcut_successor_bounds_are_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>()) {
+        let ptext = random_problem(n, &balls, &targets, paint, false);
+        let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+        let p = parse_problem("p.pddl", &ptext).unwrap();
+        let mut task = GroundTask::new(&domain, &p).unwrap();
+        let init = task.initial_state(&p).unwrap();
+        let goal = task.goal(&p.goal).unwrap();
+        let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+        let optimum = |s: &Vec<u64>| match search(&task, s, &goal, &astar(HeuristicKind::Hmax)).0 {
+            Outcome::Solved { cost, .. } => Some(cost),
+            _ => None,
+        };
+        let Outcome::Solved { plan, .. } = search(&task, &init, &goal, &astar(HeuristicKind::Lmcut)).0 else {
+            panic!("solvable by construction");
+        };
+        let mut lmcut = HeuristicKind::Lmcut
+            .build_projecting(RelaxedTask::with_operators(&task, &goal, &all), &task);
+        let mut state = init.clone();
+        let mut tighter = 0;
+        for step in std::iter::once(None).chain(plan.iter().map(Some)) {
+            if let Some(&o) = step {
+                state = successor(&task.operators[o as usize], &state);
+            }
+            let hv = lmcut.evaluate(&state).value.unwrap();
+            for (i, op) in task.operators.iter().enumerate() {
+                if !applicable(op, &state) {
+                    continue;
+                }
+                let bound = lmcut.successor_bound(i as u32, op.cost, hv);
+                prop_assert!(bound >= hv.saturating_sub(op.cost));
+                tighter += usize::from(bound > hv.saturating_sub(op.cost));
+                let next = successor(op, &state);
+                // (After a dead end any bound holds.)
+                if let Some(c) = optimum(&next) {
+                    prop_assert!(bound <= c, "{} after {}: bound {} > optimum {}", op.action, i, bound, c);
+                }
+            }
+        }
+        // Moves that no cut contains keep the whole estimate.
+        prop_assert!(tighter > 0 || plan.is_empty());
+    }
+}
+
+fn applicable(op: &foresight_planner::ground::Operator, s: &[u64]) -> bool {
+    use foresight_planner::ground::test;
+    op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
+}
+
+fn successor(op: &foresight_planner::ground::Operator, s: &[u64]) -> Vec<u64> {
+    let mut next = s.to_vec();
+    op.del
+        .iter()
+        .for_each(|&a| foresight_planner::ground::clear(&mut next, a));
+    op.add
+        .iter()
+        .for_each(|&a| foresight_planner::ground::set(&mut next, a));
+    next
 }
 
 #[test]

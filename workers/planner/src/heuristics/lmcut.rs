@@ -15,7 +15,16 @@ pub struct LmCut {
     pcf: PreconditionChoice,
     in_goal_zone: Vec<bool>,
     reached: Vec<bool>,
+    /// Per operator, whether it is in the cut being built (so each enters once).
+    in_cut: Vec<bool>,
+    /// Reused buffers: the state's facts, a DFS stack, the cut.
+    initial: Vec<u32>,
+    stack: Vec<u32>,
+    cut: Vec<usize>,
     producers: Rows,
+    /// The operator of `task` standing for each grounded operator
+    /// ([`RelaxedTask::image_of_grounded`]).
+    image: Vec<u32>,
 }
 
 impl LmCut {
@@ -24,6 +33,8 @@ impl LmCut {
         let base_costs: Vec<u64> = task.ops.iter().map(|o| o.cost).collect();
         let producers = task.producers();
         let n_facts = task.facts;
+        let n_ops = task.ops.len();
+        let image = task.image_of_grounded();
         Self {
             task,
             costs: base_costs.clone(),
@@ -32,7 +43,12 @@ impl LmCut {
             pcf: PreconditionChoice::default(),
             in_goal_zone: vec![false; n_facts],
             reached: vec![false; n_facts],
+            in_cut: vec![false; n_ops],
+            initial: Vec::new(),
+            stack: Vec::new(),
+            cut: Vec::new(),
             producers,
+            image,
         }
     }
 }
@@ -68,14 +84,18 @@ impl Heuristic for LmCut {
                 self.pcf.set(i, p);
             }
         }
+        self.task.initial_facts_into(state, &mut self.initial);
+        let mut stack = std::mem::take(&mut self.stack);
+        let mut cut = std::mem::take(&mut self.cut);
         loop {
             if g == 0 {
                 break;
             }
             // Goal zone: facts from which the goal is reached by zero-cost justification edges.
-            self.in_goal_zone.iter_mut().for_each(|z| *z = false);
+            self.in_goal_zone.fill(false);
             self.in_goal_zone[goal] = true;
-            let mut stack = vec![goal as u32];
+            stack.clear();
+            stack.push(goal as u32);
             while let Some(f) = stack.pop() {
                 for &o in self.producers.get(f as usize) {
                     let o = o as usize;
@@ -90,27 +110,35 @@ impl Heuristic for LmCut {
             }
             // Forward from the state, never entering the goal zone; operators with an effect
             // in it form the cut (their other effects are still reached).
-            self.reached.iter_mut().for_each(|r| *r = false);
-            let mut stack: Vec<u32> = self.task.initial_facts(state);
+            self.reached.fill(false);
+            stack.clear();
+            stack.extend_from_slice(&self.initial);
             for &f in &stack {
                 self.reached[f as usize] = true;
             }
-            let mut cut = Vec::new();
+            cut.clear();
             while let Some(f) = stack.pop() {
                 for &o in &self.pcf.ops_of[f as usize] {
                     let oi = o as usize;
                     for &a in self.task.adds_of(oi) {
-                        if self.in_goal_zone[a as usize] {
-                            cut.push(oi);
-                        } else if !self.reached[a as usize] {
-                            self.reached[a as usize] = true;
-                            stack.push(a);
+                        let a = a as usize;
+                        if self.in_goal_zone[a] {
+                            if !self.in_cut[oi] {
+                                self.in_cut[oi] = true;
+                                cut.push(oi);
+                            }
+                        } else if !self.reached[a] {
+                            self.reached[a] = true;
+                            stack.push(a as u32);
                         }
                     }
                 }
             }
+            // Ascending, as the hmax update's order of equal costs depends on it.
             cut.sort_unstable();
-            cut.dedup();
+            for &o in &cut {
+                self.in_cut[o] = false;
+            }
             let m = cut
                 .iter()
                 .map(|&o| self.costs[o])
@@ -129,6 +157,8 @@ impl Heuristic for LmCut {
                 .exploration
                 .decrease_max(&self.task, &self.costs, &cut, &mut self.pcf);
         }
+        self.stack = stack;
+        self.cut = cut;
         Evaluation {
             value: Some(h),
             preferred: Vec::new(),
@@ -136,5 +166,19 @@ impl Heuristic for LmCut {
     }
     fn admissible(&self) -> bool {
         true
+    }
+    /// The cuts of the last evaluation that do not contain `op`'s relaxed operator are still
+    /// landmarks of its successor (a relaxed plan from there, after `op`, is one from the
+    /// state), and their costs still a cost partitioning: their sum, h minus the cost the
+    /// cuts took from `op`, bounds the successor. At least `h - cost`, and `h` itself after an
+    /// operator no cut contains (most moves).
+    fn successor_bound(&self, op: u32, cost: u64, h: u64) -> u64 {
+        match self.image.get(op as usize) {
+            Some(&o) if o != u32::MAX => {
+                let o = o as usize;
+                h.saturating_sub(self.base_costs[o] - self.costs[o])
+            }
+            _ => h.saturating_sub(cost),
+        }
     }
 }

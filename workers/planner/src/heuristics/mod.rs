@@ -23,6 +23,14 @@ pub trait Heuristic {
     fn evaluate(&mut self, state: &State) -> Evaluation;
     /// Whether it never overestimates (so A* with it is optimal).
     fn admissible(&self) -> bool;
+    /// A lower bound on the cost to the goal from the successor of the state evaluated last
+    /// (with value `h`) by grounded operator `op` of cost `cost`; admissible when the
+    /// heuristic is. Any admissible `h` gives `h - cost` (h ≤ h*(s) ≤ cost + h*(s')), the
+    /// default; LM-cut knows better ([`lmcut::LmCut`]).
+    fn successor_bound(&self, op: u32, cost: u64, h: u64) -> u64 {
+        let _ = op;
+        h.saturating_sub(cost)
+    }
     /// Work done so far in deterministic units (operator visits), where the heuristic counts
     /// it; 0 otherwise.
     fn work(&self) -> u64 {

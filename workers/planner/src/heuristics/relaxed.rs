@@ -73,6 +73,30 @@ impl RelaxedTask {
         self.consumers.get(f)
     }
 
+    /// Per grounded operator (by index), the operator of this task that stands for it
+    /// (itself relaxed, or its projection); `u32::MAX`, or past the end, where none does
+    /// (the relaxation left it out as irrelevant).
+    pub(crate) fn image_of_grounded(&self) -> Vec<u32> {
+        let mut image: Vec<u32> = Vec::new();
+        let mut file = |g: u32, o: usize| {
+            let g = g as usize;
+            if image.len() <= g {
+                image.resize(g + 1, u32::MAX);
+            }
+            if image[g] == u32::MAX {
+                image[g] = o as u32;
+            }
+        };
+        for (o, op) in self.ops.iter().enumerate() {
+            match (op.original, &self.projection) {
+                (Some(g), _) => file(g, o),
+                (None, Some(p)) => p.originals(o).for_each(|g| file(g, o)),
+                (None, None) => {}
+            }
+        }
+        image
+    }
+
     /// For each fact, the operators adding it, ascending.
     pub(crate) fn producers(&self) -> Rows {
         self.add.transpose(self.facts)

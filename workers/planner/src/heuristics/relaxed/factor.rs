@@ -54,6 +54,14 @@ pub(crate) struct Projection {
 }
 
 impl Projection {
+    /// The grounded operators that operator `o` stands for.
+    pub(crate) fn originals(&self, o: usize) -> impl Iterator<Item = u32> + '_ {
+        self.members
+            .get(o)
+            .iter()
+            .filter_map(move |&m| self.member_original[m as usize])
+    }
+
     /// The grounded operators that operator `o` stands for whose preconditions all have cost
     /// 0 in `fact_cost` (true in the evaluated state).
     pub(crate) fn applicable_members<'a>(
