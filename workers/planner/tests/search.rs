@@ -250,10 +250,17 @@ proptest! {
         }
     }
 
+}
+
+proptest! {
+    // Cheap cases (about 1 ms each), and the bound's mistakes are rare: 1 case in 100 or so
+    // caught the bound that took h (not the cuts' sum) minus the cuts' share.
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
     /// LM-cut's bound on a successor (the cuts that miss the operator) never exceeds the
     /// successor's optimal cost, and is at least the bound any admissible estimate gives,
     /// h minus the operator's cost; from the initial state and from the states along an
-    /// optimal plan.
+    /// optimal plan, given the estimate or the optimum (a bound the search may know).
     #[test]
     fn lmcut_successor_bounds_are_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>()) {
         let ptext = random_problem(n, &balls, &targets, paint, false);
@@ -279,17 +286,21 @@ proptest! {
                 state = successor(&task.operators[o as usize], &state);
             }
             let hv = lmcut.evaluate(&state).value.unwrap();
+            // The search may know a bound above the estimate: at most the optimum.
+            let known = optimum(&state).unwrap();
             for (i, op) in task.operators.iter().enumerate() {
                 if !applicable(op, &state) {
                     continue;
                 }
-                let bound = lmcut.successor_bound(i as u32, op.cost, hv);
-                prop_assert!(bound >= hv.saturating_sub(op.cost));
-                tighter += usize::from(bound > hv.saturating_sub(op.cost));
                 let next = successor(op, &state);
-                // (After a dead end any bound holds.)
-                if let Some(c) = optimum(&next) {
-                    prop_assert!(bound <= c, "{} after {}: bound {} > optimum {}", op.action, i, bound, c);
+                for h in [hv, known] {
+                    let bound = lmcut.successor_bound(i as u32, op.cost, h);
+                    prop_assert!(bound >= h.saturating_sub(op.cost));
+                    tighter += usize::from(bound > h.saturating_sub(op.cost));
+                    // (After a dead end any bound holds.)
+                    if let Some(c) = optimum(&next) {
+                        prop_assert!(bound <= c, "{} after {}: bound {} from {} > optimum {}", op.action, i, bound, h, c);
+                    }
                 }
             }
         }

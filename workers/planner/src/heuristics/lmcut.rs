@@ -22,6 +22,8 @@ pub struct LmCut {
     stack: Vec<u32>,
     cut: Vec<usize>,
     producers: Rows,
+    /// The value of the last evaluation (the sum of its cuts' costs).
+    last_h: u64,
     /// The operator of `task` standing for each grounded operator
     /// ([`RelaxedTask::image_of_grounded`]).
     image: Vec<u32>,
@@ -48,6 +50,7 @@ impl LmCut {
             stack: Vec::new(),
             cut: Vec::new(),
             producers,
+            last_h: 0,
             image,
         }
     }
@@ -56,6 +59,7 @@ impl LmCut {
 impl Heuristic for LmCut {
     fn evaluate(&mut self, state: &State) -> Evaluation {
         self.costs.copy_from_slice(&self.base_costs);
+        self.last_h = 0;
         let mut h = 0u64;
         let goal = self.task.goal_fact as usize;
         // A complete exploration: every relaxed-reachable operator must be in the
@@ -159,6 +163,7 @@ impl Heuristic for LmCut {
         }
         self.stack = stack;
         self.cut = cut;
+        self.last_h = h;
         Evaluation {
             value: Some(h),
             preferred: Vec::new(),
@@ -169,14 +174,16 @@ impl Heuristic for LmCut {
     }
     /// The cuts of the last evaluation that do not contain `op`'s relaxed operator are still
     /// landmarks of its successor (a relaxed plan from there, after `op`, is one from the
-    /// state), and their costs still a cost partitioning: their sum, h minus the cost the
-    /// cuts took from `op`, bounds the successor. At least `h - cost`, and `h` itself after an
-    /// operator no cut contains (most moves).
+    /// state), and their costs still a cost partitioning: their sum, the evaluation's value
+    /// minus the cost the cuts took from `op`, bounds the successor; so does `h - cost`.
+    /// The whole value after an operator no cut contains (most moves).
     fn successor_bound(&self, op: u32, cost: u64, h: u64) -> u64 {
         match self.image.get(op as usize) {
             Some(&o) if o != u32::MAX => {
                 let o = o as usize;
-                h.saturating_sub(self.base_costs[o] - self.costs[o])
+                let kept = self.last_h - (self.base_costs[o] - self.costs[o]);
+                // `h` may exceed the cuts' sum (a bound the search knew): h - cost holds too.
+                kept.max(h.saturating_sub(cost))
             }
             _ => h.saturating_sub(cost),
         }
