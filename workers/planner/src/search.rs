@@ -548,7 +548,7 @@ fn run_deferred(
     nodes[0].h = h0;
     evaluated.push(true);
     successors.applicable(task, &states[0], &mut applicable_now);
-    let root_bounds = applicable_now
+    let root_bounds: Vec<(u32, u64)> = applicable_now
         .iter()
         .map(|&oi| {
             (
@@ -557,6 +557,8 @@ fn run_deferred(
             )
         })
         .collect();
+    // Entries in `bounds_of`, for the memory limit.
+    let mut bound_entries = root_bounds.len();
     bounds_of.insert(0, root_bounds);
     open.push(Reverse((h0, h0, counter, 0)));
     loop {
@@ -572,7 +574,9 @@ fn run_deferred(
         if is_goal(goal, &state) {
             return plan_to(task, &nodes, id);
         }
-        if let Some(stop) = limit_reached(config, stats, states.len(), bytes_per_state, start) {
+        // The kept bounds count against the memory limit as the states they would fill.
+        let stored = states.len() + (bound_entries * 16).div_ceil(bytes_per_state as usize);
+        if let Some(stop) = limit_reached(config, stats, stored, bytes_per_state, start) {
             return stop;
         }
         let g = nodes[id].g;
@@ -603,6 +607,7 @@ fn run_deferred(
                 open.push(Reverse((g + hv, hv, counter, id as u32)));
                 // Expanded now only if nothing else comes first.
                 if open.peek().is_some_and(|Reverse(top)| top.3 != id as u32) {
+                    bound_entries += bounds_now.len();
                     bounds_of.insert(id as u32, std::mem::take(&mut bounds_now));
                     continue;
                 }
@@ -610,7 +615,10 @@ fn run_deferred(
             }
         } else {
             match bounds_of.remove(&(id as u32)) {
-                Some(b) => bounds_now = b,
+                Some(b) => {
+                    bound_entries -= b.len();
+                    bounds_now = b;
+                }
                 None => {
                     // Reopened after its expansion: the parent bound of any admissible h.
                     let hv = nodes[id].h;

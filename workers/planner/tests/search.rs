@@ -184,6 +184,35 @@ fn unsolvable_and_limits_are_distinct_outcomes() {
         ..astar(HeuristicKind::Hmax)
     };
     assert_eq!(solve(&p, &timed).0, Outcome::Timeout);
+    // The same with deferred evaluation (lazy A*), whose kept successor bounds count
+    // against the memory limit too.
+    for h in [HeuristicKind::Lmcut, HeuristicKind::Hmax] {
+        let deferred = SearchConfig {
+            lazy: true,
+            ..astar(h)
+        };
+        let unsolvable = problem(3, &[1, 2], "(and (held b0) (held b1))");
+        assert_eq!(solve(&unsolvable, &deferred).0, Outcome::Unsolvable);
+        let limited = SearchConfig {
+            expansion_limit: Some(3),
+            ..deferred.clone()
+        };
+        assert!(matches!(solve(&p, &limited).0, Outcome::LimitReached(_)));
+        let small = SearchConfig {
+            memory_limit: Some(1),
+            ..deferred.clone()
+        };
+        let (outcome, _) = solve(&p, &small);
+        assert!(
+            matches!(&outcome, Outcome::LimitReached(m) if m.contains("memory")),
+            "{outcome:?}"
+        );
+        let timed = SearchConfig {
+            time_limit: Some(std::time::Duration::ZERO),
+            ..deferred
+        };
+        assert_eq!(solve(&p, &timed).0, Outcome::Timeout);
+    }
 }
 
 #[test]
