@@ -488,6 +488,20 @@ fn run(
     }
 }
 
+/// Writes (operator, `bound(operator, its cost)`) for each of `ops` into `out`.
+fn successor_bounds(
+    task: &GroundTask,
+    ops: &[u32],
+    bound: impl Fn(u32, u64) -> u64,
+    out: &mut Vec<(u32, u64)>,
+) {
+    out.clear();
+    out.extend(
+        ops.iter()
+            .map(|&oi| (oi, bound(oi, task.operators[oi as usize].cost))),
+    );
+}
+
 /// A* with deferred evaluation: a generated state enters the queue with a lower bound
 /// from its parent's evaluation ([`Heuristic::successor_bound`]), and is evaluated only
 /// when it comes out first. If its own estimate is higher it goes back with that, else it is
@@ -548,15 +562,13 @@ fn run_deferred(
     nodes[0].h = h0;
     evaluated.push(true);
     successors.applicable(task, &states[0], &mut applicable_now);
-    let root_bounds: Vec<(u32, u64)> = applicable_now
-        .iter()
-        .map(|&oi| {
-            (
-                oi,
-                h.successor_bound(oi, task.operators[oi as usize].cost, h0),
-            )
-        })
-        .collect();
+    let mut root_bounds = Vec::new();
+    successor_bounds(
+        task,
+        &applicable_now,
+        |oi, cost| h.successor_bound(oi, cost, h0),
+        &mut root_bounds,
+    );
     // Entries in `bounds_of`, for the memory limit.
     let mut bound_entries = root_bounds.len();
     bounds_of.insert(0, root_bounds);
@@ -596,11 +608,12 @@ fn run_deferred(
                 continue;
             };
             let hv = hv.max(nodes[id].h);
-            bounds_now.clear();
-            bounds_now.extend(applicable_now.iter().map(|&oi| {
-                let cost = task.operators[oi as usize].cost;
-                (oi, h.successor_bound(oi, cost, hv))
-            }));
+            successor_bounds(
+                task,
+                &applicable_now,
+                |oi, cost| h.successor_bound(oi, cost, hv),
+                &mut bounds_now,
+            );
             if hv > nodes[id].h {
                 nodes[id].h = hv;
                 counter += 1;
@@ -622,11 +635,11 @@ fn run_deferred(
                 None => {
                     // Reopened after its expansion: the parent bound of any admissible h.
                     let hv = nodes[id].h;
-                    bounds_now.clear();
-                    bounds_now.extend(
-                        applicable_now
-                            .iter()
-                            .map(|&oi| (oi, hv.saturating_sub(task.operators[oi as usize].cost))),
+                    successor_bounds(
+                        task,
+                        &applicable_now,
+                        |_, cost| hv.saturating_sub(cost),
+                        &mut bounds_now,
                     );
                 }
             }
