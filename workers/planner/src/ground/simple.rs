@@ -3,7 +3,8 @@
 //! increases (both of the project's domains, and most STRIPS domains). Parameters are
 //! indices, atoms are predicate ids with argument slots, statics and cost functions are
 //! looked up by integer keys, and each static literal is checked once, as soon as its last
-//! parameter is bound. The general grounder resolved names through string maps at every
+//! parameter is bound; a parameter that a positive static literal names last takes only the
+//! values its static facts allow (a join, not a scan of its type). The general grounder resolved names through string maps at every
 //! binding, most of its 150–230 ms on a 31-location restaurant. Anything else (quantifiers,
 //! disjunctions, unknown names, so also every error) goes to the general grounder.
 //!
@@ -54,6 +55,11 @@ struct Schema {
     /// Per number of bound parameters, the static literals and equalities whose last
     /// parameter is the one just bound (index 0: those without parameters).
     checks_at: Vec<Vec<usize>>,
+    /// Per parameter, a positive static literal among those checked once it is bound that
+    /// names it, and where: its values are then drawn from the static facts that match the
+    /// parameters bound before it, not tried one by one (`next ?n ?m` of a home's load
+    /// counters).
+    generators: Vec<Option<(usize, usize)>>,
     /// Adds (true) and deletes (false), in the effect's order.
     effects: Vec<(SlotAtom, bool)>,
     costs: Vec<Cost>,
@@ -67,6 +73,10 @@ pub(super) struct Compiler {
     function_names: Vec<String>,
     /// Each static fact as [predicate id, args...].
     statics: FastSet<Vec<u32>>,
+    /// The values a static fact's argument takes given the others: [predicate id, position,
+    /// the other args...] to a range of `static_values` (ascending, no repeats).
+    static_ranges: FastMap<Vec<u32>, (u32, u32)>,
+    static_values: Vec<u32>,
     /// Each function value as [function id, args...].
     values: FastMap<Vec<u32>, i64>,
     /// Fluent atoms interned so far, by [`packed`] key where the atom fits one, else as
@@ -97,14 +107,35 @@ impl Compiler {
             functions: HashMap::new(),
             function_names: Vec::new(),
             statics: FastSet::default(),
+            static_ranges: FastMap::default(),
+            static_values: Vec::new(),
             values: FastMap::default(),
             interned: FastMap::default(),
             interned_wide: FastMap::default(),
         };
+        let mut by_others: FastMap<Vec<u32>, Vec<u32>> = FastMap::default();
         for (p, args) in &task.statics {
             let mut key = vec![c.predicate(p)];
             key.extend_from_slice(args);
+            for position in 0..args.len() {
+                let mut others = vec![key[0], position as u32];
+                others.extend(
+                    args.iter()
+                        .enumerate()
+                        .filter(|&(j, _)| j != position)
+                        .map(|(_, &a)| a),
+                );
+                by_others.entry(others).or_default().push(args[position]);
+            }
             c.statics.insert(key);
+        }
+        for (others, mut values) in by_others {
+            values.sort_unstable();
+            values.dedup();
+            let start = c.static_values.len() as u32;
+            c.static_values.extend(values);
+            c.static_ranges
+                .insert(others, (start, c.static_values.len() as u32));
         }
         for ((f, args), v) in values {
             let next = c.functions.len() as u32;
@@ -201,6 +232,19 @@ impl Compiler {
                 Literal::Fluent(..) => {}
             }
         }
+        let generators = (0..action.parameters.len())
+            .map(|d| {
+                // (Naming it once: the other arguments must all be bound before it.)
+                checks_at[d + 1].iter().find_map(|&i| match &literals[i] {
+                    Literal::Static(a, true) => {
+                        let is_d = |x: &Arg| matches!(x, Arg::Param(p) if *p == d);
+                        let once = a.args.iter().filter(|x| is_d(x)).count() == 1;
+                        once.then(|| (i, a.args.iter().position(is_d).expect("named once")))
+                    }
+                    _ => None,
+                })
+            })
+            .collect();
         let mut effects = Vec::new();
         let mut costs = Vec::new();
         let mut stack = vec![&action.effect];
@@ -234,6 +278,7 @@ impl Compiler {
         Some(Schema {
             literals,
             checks_at,
+            generators,
             effects,
             costs,
         })
@@ -282,9 +327,19 @@ pub(super) fn ground_simple(
         .iter()
         .map(|p| task.of_type(&p.type_name))
         .collect();
+    let objects = task.objects.len();
+    let in_domain: Vec<Vec<bool>> = domains
+        .iter()
+        .map(|d| {
+            let mut member = vec![false; objects];
+            d.iter().for_each(|&o| member[o as usize] = true);
+            member
+        })
+        .collect();
     let mut g = Grounding {
         schema: &schema,
         domains: &domains,
+        in_domain: &in_domain,
         binding: vec![0; action.parameters.len()],
         key: Vec::new(),
         action,
@@ -300,6 +355,8 @@ pub(super) fn ground_simple(
 struct Grounding<'a> {
     schema: &'a Schema,
     domains: &'a [Vec<u32>],
+    /// Per parameter, whether each object is in its domain.
+    in_domain: &'a [Vec<bool>],
     binding: Vec<u32>,
     key: Vec<u32>,
     action: &'a Action,
@@ -344,6 +401,34 @@ impl Grounding<'_> {
     ) -> Result<(), GroundError> {
         if depth == self.binding.len() {
             return self.emit(task, compiler);
+        }
+        if let Some((literal, position)) = self.schema.generators[depth] {
+            // The values the static literal allows, ascending: the domain's order, so the
+            // operators come out as from the loop below.
+            let Literal::Static(a, _) = &self.schema.literals[literal] else {
+                unreachable!("generators are static literals");
+            };
+            self.key.clear();
+            self.key.extend([a.predicate, position as u32]);
+            for (j, &x) in a.args.iter().enumerate() {
+                if j != position {
+                    self.key.push(value(x, &self.binding));
+                }
+            }
+            let Some(&(start, end)) = compiler.static_ranges.get(self.key.as_slice()) else {
+                return Ok(());
+            };
+            for k in start..end {
+                let v = compiler.static_values[k as usize];
+                if !self.in_domain[depth][v as usize] {
+                    continue;
+                }
+                self.binding[depth] = v;
+                if self.passes(compiler, depth + 1) {
+                    self.bind(task, compiler, depth + 1)?;
+                }
+            }
+            return Ok(());
         }
         for k in 0..self.domains[depth].len() {
             self.binding[depth] = self.domains[depth][k];
