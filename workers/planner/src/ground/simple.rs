@@ -4,8 +4,9 @@
 //! indices, atoms are predicate ids with argument slots, statics and cost functions are
 //! looked up by integer keys, and each static literal is checked once, as soon as its last
 //! parameter is bound; a parameter that a positive static literal names last takes only the
-//! values its static facts allow (a join, not a scan of its type). The general grounder resolved names through string maps at every
-//! binding, most of its 150–230 ms on a 31-location restaurant. Anything else (quantifiers,
+//! values its static facts allow (a join, not a scan of its type). The general grounder
+//! resolved names through string maps at every binding, most of its 150–230 ms on a
+//! 31-location restaurant. Anything else (quantifiers,
 //! disjunctions, unknown names, so also every error) goes to the general grounder.
 //!
 //! The result is exactly the general grounder's: the same operators in the same order, and
