@@ -244,7 +244,7 @@ impl Planning {
                 let mut route = vec![state.robot];
                 for &o in &plan {
                     bits = self.planner.apply(&bits, &[o]);
-                    if self.planner.task.operators[o as usize].action == "move" {
+                    if self.planner.task.operators[o as usize].action.as_ref() == "move" {
                         route.push(self.robot_location(&bits));
                     }
                 }

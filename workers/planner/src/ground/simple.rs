@@ -16,6 +16,7 @@ use super::{normalized_effects, AtomId, GroundError, GroundTask, Operator};
 use crate::hash::{FastMap, FastSet};
 use crate::pddl::{Action, Condition, CostExpr, Effect, Term};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// An argument: a parameter's index or an object.
 #[derive(Debug, Clone, Copy)]
@@ -86,17 +87,51 @@ pub(super) struct Compiler {
     interned_wide: FastMap<Vec<u32>, AtomId>,
 }
 
-/// An atom's key as one word: the predicate id and up to three arguments, 16 bits each
-/// (`None` for wider atoms). Interning looks up every atom of every operator, and a word
-/// hashes and compares in a fraction of a vector's time.
+/// Bits per argument of a [`packed`] key.
+const PACKED_BITS: u32 = 15;
+
+/// An atom's key as one word: the key's length less one in the top bits, then the predicate id
+/// and up to three arguments, 15 bits each (`None` for wider atoms). Interning looks up every
+/// atom of every operator, and a word hashes and compares in a fraction of a vector's time.
+/// (The length keeps keys of different lengths apart: with 16-bit fields and no length, a
+/// ternary atom of predicate 3 had the key of a binary atom.)
 fn packed(key: &[u32]) -> Option<u64> {
-    if key.len() > 4 || key.iter().any(|&k| k >= 1 << 16) {
-        return None;
+    let mut packer = Packer::new(key.len())?;
+    for &k in key {
+        packer.push(k);
     }
-    Some(
-        key.iter()
-            .fold(key.len() as u64, |acc, &k| acc << 16 | k as u64),
-    )
+    packer.finish()
+}
+
+/// Builds a [`packed`] key one element at a time, so that grounding packs an atom straight
+/// from its binding without first collecting it in a vector.
+#[derive(Debug, Clone, Copy)]
+struct Packer {
+    word: u64,
+    fits: bool,
+}
+
+impl Packer {
+    /// A key of `len` elements, or `None` when that many do not fit a word.
+    #[inline]
+    fn new(len: usize) -> Option<Self> {
+        (1..=4).contains(&len).then_some(Packer {
+            word: len as u64 - 1,
+            fits: true,
+        })
+    }
+
+    #[inline]
+    fn push(&mut self, k: u32) {
+        self.fits &= k < 1 << PACKED_BITS;
+        self.word = self.word << PACKED_BITS | k as u64;
+    }
+
+    /// The key, unless an element was too large.
+    #[inline]
+    fn finish(self) -> Option<u64> {
+        self.fits.then_some(self.word)
+    }
 }
 
 impl Compiler {
@@ -343,8 +378,17 @@ pub(super) fn ground_simple(
         in_domain: &in_domain,
         binding: vec![0; action.parameters.len()],
         key: Vec::new(),
-        action,
+        name: Arc::from(action.name.as_str()),
         costs_count,
+        positive_pre: count(&schema.literals, |l| matches!(l, Literal::Fluent(_, true))),
+        negative_pre: count(&schema.literals, |l| matches!(l, Literal::Fluent(_, false))),
+        adds: count(&schema.effects, |e| e.1),
+        deletes: count(&schema.effects, |e| !e.1),
+        last: vec![
+            (u64::MAX, 0);
+            count(&schema.literals, |l| matches!(l, Literal::Fluent(..)))
+                + schema.effects.len()
+        ],
     };
     if !g.passes(compiler, 0) {
         return Ok(true);
@@ -360,8 +404,25 @@ struct Grounding<'a> {
     in_domain: &'a [Vec<bool>],
     binding: Vec<u32>,
     key: Vec<u32>,
-    action: &'a Action,
+    /// The schema's name, shared by its operators.
+    name: Arc<str>,
     costs_count: bool,
+    /// How many positive and negative fluent preconditions, adds and deletes the schema has:
+    /// each operator's lists are allocated once at their size (growing them one push at a
+    /// time was a fifth of grounding).
+    positive_pre: usize,
+    negative_pre: usize,
+    adds: usize,
+    deletes: usize,
+    /// Per fluent atom of the schema (preconditions in order, then effects), the packed key
+    /// and id it had in the previous operator: the innermost parameter changes fastest, so
+    /// most atoms repeat from one operator to the next and skip the table (a third of
+    /// grounding went to interning).
+    last: Vec<(u64, AtomId)>,
+}
+
+fn count<T>(items: &[T], which: impl Fn(&T) -> bool) -> usize {
+    items.iter().filter(|&x| which(x)).count()
 }
 
 impl Grounding<'_> {
@@ -440,7 +501,33 @@ impl Grounding<'_> {
         Ok(())
     }
 
-    fn intern(&mut self, task: &mut GroundTask, compiler: &mut Compiler, a: &SlotAtom) -> AtomId {
+    /// The id of the schema's fluent atom number `slot`, `a`, under the current binding,
+    /// interning it if it is new.
+    fn intern(
+        &mut self,
+        task: &mut GroundTask,
+        compiler: &mut Compiler,
+        slot: usize,
+        a: &SlotAtom,
+    ) -> AtomId {
+        let packed = Packer::new(a.args.len() + 1).and_then(|mut packer| {
+            packer.push(a.predicate);
+            for &x in &a.args {
+                packer.push(value(x, &self.binding));
+            }
+            packer.finish()
+        });
+        if let Some(k) = packed {
+            // (No packed key is u64::MAX, the slots' initial key: the top bit stays clear.)
+            let (last_key, last_id) = self.last[slot];
+            if last_key == k {
+                return last_id;
+            }
+            if let Some(&id) = compiler.interned.get(&k) {
+                self.last[slot] = (k, id);
+                return id;
+            }
+        }
         self.fill_key(a.predicate, &a.args);
         if let Some(id) = compiler.lookup(&self.key) {
             return id;
@@ -450,16 +537,22 @@ impl Grounding<'_> {
             self.key[1..].to_vec(),
         );
         compiler.remember(self.key.clone(), id);
+        if let Some(k) = packed {
+            self.last[slot] = (k, id);
+        }
         id
     }
 
     /// Adds the operator of the complete binding.
     fn emit(&mut self, task: &mut GroundTask, compiler: &mut Compiler) -> Result<(), GroundError> {
         let schema = self.schema;
-        let (mut pos, mut neg) = (Vec::new(), Vec::new());
+        let mut pos = Vec::with_capacity(self.positive_pre);
+        let mut neg = Vec::with_capacity(self.negative_pre);
+        let mut slot = 0;
         for l in &schema.literals {
             if let Literal::Fluent(a, positive) = l {
-                let id = self.intern(task, compiler, a);
+                let id = self.intern(task, compiler, slot, a);
+                slot += 1;
                 if *positive {
                     pos.push(id);
                 } else {
@@ -474,9 +567,11 @@ impl Grounding<'_> {
         if pos.iter().any(|p| neg.binary_search(p).is_ok()) {
             return Ok(()); // p and not p: no operator, and no effects interned
         }
-        let (mut add, mut del) = (Vec::new(), Vec::new());
+        let mut add = Vec::with_capacity(self.adds);
+        let mut del = Vec::with_capacity(self.deletes);
         for (a, is_add) in &schema.effects {
-            let id = self.intern(task, compiler, a);
+            let id = self.intern(task, compiler, slot, a);
+            slot += 1;
             if *is_add {
                 add.push(id);
             } else {
@@ -502,7 +597,7 @@ impl Grounding<'_> {
         let cost = if self.costs_count { cost as u64 } else { 1 };
         let (add, del) = normalized_effects(add, del);
         task.push_operator(Operator {
-            action: self.action.name.clone(),
+            action: self.name.clone(),
             args: self.binding.clone(),
             pre_pos: pos,
             pre_neg: neg,
@@ -595,6 +690,57 @@ mod tests {
             DOMAIN,
             &problem.replace("(:metric minimize (total-cost))", ""),
         );
+    }
+
+    #[test]
+    fn packed_keys_differ_for_different_atoms() {
+        use super::packed;
+        let values = [0u32, 1, 2, 3, 4, 5, (1 << 15) - 1];
+        let mut keys: Vec<Vec<u32>> = vec![Vec::new()];
+        let mut seen = std::collections::HashMap::new();
+        for _ in 0..4 {
+            keys = keys
+                .iter()
+                .flat_map(|k| {
+                    values.iter().map(move |&v| {
+                        let mut k = k.clone();
+                        k.push(v);
+                        k
+                    })
+                })
+                .collect();
+            for k in &keys {
+                let word = packed(k).expect("small values fit");
+                assert_ne!(word, u64::MAX);
+                if let Some(other) = seen.insert(word, k.clone()) {
+                    panic!("{k:?} and {other:?} share the key {word:#x}");
+                }
+            }
+        }
+        assert_eq!(packed(&[1, 1 << 15]), None);
+        assert_eq!(packed(&[1, 2, 3, 4, 5]), None);
+    }
+
+    #[test]
+    fn compiled_grounding_equals_the_general_one_with_ternary_predicates() {
+        // Predicate ids follow first mention (statics first), objects their declaration:
+        // under 16-bit fields without the length, `(link o1 ?y ?z)` (predicate 3) had the
+        // key of `(mark ?y ?z)` (predicate 1, the index of o1).
+        let domain = "(define (domain t) (:requirements :strips :typing)
+          (:types thing)
+          (:predicates (free ?x - thing) (mark ?x ?y - thing) (seen ?x - thing)
+                       (link ?x ?y ?z - thing))
+          (:action tie :parameters (?x ?y ?z - thing)
+            :precondition (and (free ?x) (mark ?y ?z) (seen ?z))
+            :effect (link ?x ?y ?z))
+          (:action note :parameters (?x ?y - thing)
+            :precondition (and (free ?x) (seen ?y))
+            :effect (and (mark ?x ?y) (seen ?x))))";
+        let problem = "(define (problem p) (:domain t)
+          (:objects o0 o1 o2 o3 - thing)
+          (:init (free o0) (free o1) (free o2) (free o3) (mark o2 o3) (seen o3))
+          (:goal (and (link o1 o2 o3) (mark o0 o1))))";
+        same_both_ways(domain, problem);
     }
 
     /// A random STRIPS domain and problem from `seed`: predicates of arity 0–2 (the last

@@ -283,7 +283,7 @@ impl RelaxedTask {
                     Some(i) => {
                         let op = &task.operators[i as usize];
                         let next = actions.len() as u32;
-                        let id = *actions.entry(op.action.as_str()).or_insert(next);
+                        let id = *actions.entry(&*op.action).or_insert(next);
                         (id, op.args.clone())
                     }
                     None => (NONE, Vec::new()),
