@@ -307,10 +307,11 @@ impl GroundTask {
         id
     }
 
-    /// Builds the operator indices that every search of this task shares (operators by
-    /// atom, the relaxation and the successor generator over all operators) now, rather
-    /// than in the first search: per-environment work like grounding, for callers that time
-    /// the two apart. Interning a new atom afterwards drops them again.
+    /// Builds the operator indices that every search of this task reads (operators and atoms
+    /// by atom and object) now, rather than in the first search: per-environment work like
+    /// grounding, for callers that time the two apart. The relaxation and successor generator
+    /// over all operators wait for a search that keeps every operator ([`TaskIndex`]).
+    /// Interning a new atom afterwards drops them all again.
     pub fn build_index(&self) {
         self.index();
     }

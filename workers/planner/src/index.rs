@@ -6,9 +6,12 @@ use crate::ground::GroundTask;
 use crate::heuristics::relaxed::RelaxedBase;
 use crate::rows::Rows;
 use crate::search::SuccessorGenerator;
+use std::sync::OnceLock;
 
-/// What every search of a task reads: operators by atom, atoms by object, the relaxation
-/// and the successor generator over all operators.
+/// What every search of a task reads: operators by atom and atoms by object; and, built by
+/// the first search that keeps every operator (pruning keeps them all in homes, almost never
+/// in restaurants, where building them for nothing was a tenth of a 31-location `plan`), the
+/// relaxation and the successor generator over all operators.
 #[derive(Debug, Clone)]
 pub(crate) struct TaskIndex {
     /// For each atom, the operators adding it, ascending.
@@ -22,10 +25,10 @@ pub(crate) struct TaskIndex {
     /// Atoms that every operator needing them only deletes (pruning's "obstructive" atoms,
     /// before the goal is taken into account).
     pub(crate) only_deleted_by_users: Vec<bool>,
-    /// The delete relaxation of every operator, without a goal.
-    pub(crate) relaxed: RelaxedBase,
-    /// Applicable-operator lookup over every operator.
-    pub(crate) successors: SuccessorGenerator,
+    /// The delete relaxation of every operator, without a goal ([`TaskIndex::relaxed`]).
+    relaxed: OnceLock<RelaxedBase>,
+    /// Applicable-operator lookup over every operator ([`TaskIndex::successors`]).
+    successors: OnceLock<SuccessorGenerator>,
 }
 
 impl TaskIndex {
@@ -53,7 +56,6 @@ impl TaskIndex {
                 }
             }
         }
-        let all: Vec<u32> = (0..task.operators.len() as u32).collect();
         Self {
             adders: ops_with(|o| &o.add),
             deleters: ops_with(|o| &o.del),
@@ -66,8 +68,21 @@ impl TaskIndex {
             ),
             negated_by_operators,
             only_deleted_by_users,
-            relaxed: RelaxedBase::new(task),
-            successors: SuccessorGenerator::new(task, &all),
+            relaxed: OnceLock::new(),
+            successors: OnceLock::new(),
         }
+    }
+
+    /// The delete relaxation of every operator of `task` (the task this index is of).
+    pub(crate) fn relaxed(&self, task: &GroundTask) -> &RelaxedBase {
+        self.relaxed.get_or_init(|| RelaxedBase::new(task))
+    }
+
+    /// Applicable-operator lookup over every operator of `task` (the task this index is of).
+    pub(crate) fn successors(&self, task: &GroundTask) -> &SuccessorGenerator {
+        self.successors.get_or_init(|| {
+            let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+            SuccessorGenerator::new(task, &all)
+        })
     }
 }

@@ -160,7 +160,7 @@ pub fn search_with_work_limit(
     // Every operator kept (homes): the task's shared generator; otherwise one for the rest.
     let own_successors;
     let successors = if pruning.kept.len() == task.operators.len() {
-        &task.index().successors
+        task.index().successors(task)
     } else {
         own_successors = SuccessorGenerator::new(task, &pruning.kept);
         &own_successors

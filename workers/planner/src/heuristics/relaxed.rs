@@ -125,7 +125,7 @@ impl RelaxedTask {
     /// base lacks). Gives exactly what [`RelaxedTask::build`] gives.
     fn from_index(task: &GroundTask, goal: &GoalSpec) -> Option<Self> {
         let index = task.index();
-        let base = &index.relaxed;
+        let base = index.relaxed(task);
         let atoms = task.atoms.len();
         let negated_in_goal = goal.clauses.iter().flat_map(|(_, n)| n.iter());
         for &a in negated_in_goal {
