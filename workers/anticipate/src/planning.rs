@@ -344,11 +344,11 @@ impl Planning {
             let mut mark = |a: u32| mask[a as usize / 64] |= 1 << (a % 64);
             for &o in kept {
                 let op = &task.operators[o as usize];
-                op.pre_pos
+                op.pre_pos()
                     .iter()
-                    .chain(&op.pre_neg)
-                    .chain(&op.add)
-                    .chain(&op.del)
+                    .chain(op.pre_neg())
+                    .chain(op.add())
+                    .chain(op.del())
                     .for_each(|&a| mark(a));
             }
             for (pos, neg) in &goal.clauses {

@@ -29,23 +29,100 @@ pub enum GroundError {
 pub type AtomId = u32;
 
 /// A grounded action with a conjunctive precondition.
-#[derive(Debug, Clone, PartialEq, Eq)]
+///
+/// Its argument and atom lists live one after another in a single allocation: grounding a
+/// 31-location restaurant makes 38,000 operators, and five vectors each were a fifth of
+/// its instructions (in malloc) and several megabytes of page faults.
+#[derive(Clone, PartialEq, Eq)]
 pub struct Operator {
-    /// The action schema's name (shared by the schema's operators: grounding a 31-location
-    /// restaurant makes 38,000 of them, and a copy of the name each was an allocation).
+    /// The action schema's name (shared by the schema's operators).
     pub action: Arc<str>,
-    /// Object indices bound to its parameters.
-    pub args: Vec<u32>,
-    /// Atoms that must be true.
-    pub pre_pos: Vec<AtomId>,
-    /// Atoms that must be false.
-    pub pre_neg: Vec<AtomId>,
-    /// Atoms made true.
-    pub add: Vec<AtomId>,
-    /// Atoms made false (an atom both added and deleted ends true).
-    pub del: Vec<AtomId>,
     /// Cost.
     pub cost: u64,
+    /// Arguments, positive preconditions, negative preconditions, adds, deletes.
+    lists: Box<[u32]>,
+    /// Where the lists after the arguments start in `lists`.
+    starts: [u32; 4],
+}
+
+impl Operator {
+    /// An operator of schema `action` with arguments `args` (object indices bound to its
+    /// parameters), atoms that must be true (`pre_pos`) and false (`pre_neg`), atoms made
+    /// true (`add`) and false (`del`; an atom both added and deleted ends true), and `cost`.
+    pub fn new(
+        action: Arc<str>,
+        args: &[u32],
+        pre_pos: &[AtomId],
+        pre_neg: &[AtomId],
+        add: &[AtomId],
+        del: &[AtomId],
+        cost: u64,
+    ) -> Self {
+        let parts = [args, pre_pos, pre_neg, add, del];
+        let mut lists = Vec::with_capacity(parts.iter().map(|p| p.len()).sum());
+        let mut starts = [0u32; 4];
+        for (k, part) in parts.iter().enumerate() {
+            if k > 0 {
+                starts[k - 1] = lists.len() as u32;
+            }
+            lists.extend_from_slice(part);
+        }
+        Self {
+            action,
+            cost,
+            lists: lists.into_boxed_slice(),
+            starts,
+        }
+    }
+
+    fn list(&self, k: usize) -> &[u32] {
+        let start = if k == 0 {
+            0
+        } else {
+            self.starts[k - 1] as usize
+        };
+        let end = self.starts.get(k).map_or(self.lists.len(), |&e| e as usize);
+        &self.lists[start..end]
+    }
+
+    /// Object indices bound to its parameters.
+    pub fn args(&self) -> &[u32] {
+        self.list(0)
+    }
+
+    /// Atoms that must be true.
+    pub fn pre_pos(&self) -> &[AtomId] {
+        self.list(1)
+    }
+
+    /// Atoms that must be false.
+    pub fn pre_neg(&self) -> &[AtomId] {
+        self.list(2)
+    }
+
+    /// Atoms made true.
+    pub fn add(&self) -> &[AtomId] {
+        self.list(3)
+    }
+
+    /// Atoms made false (an atom both added and deleted ends true).
+    pub fn del(&self) -> &[AtomId] {
+        self.list(4)
+    }
+}
+
+impl std::fmt::Debug for Operator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Operator")
+            .field("action", &self.action)
+            .field("args", &self.args())
+            .field("pre_pos", &self.pre_pos())
+            .field("pre_neg", &self.pre_neg())
+            .field("add", &self.add())
+            .field("del", &self.del())
+            .field("cost", &self.cost)
+            .finish()
+    }
 }
 
 /// A goal in disjunctive normal form over fluent atoms: reached when any clause holds.
@@ -570,17 +647,21 @@ impl GroundTask {
         }
         let cost = if costs { cost as u64 } else { 1 };
         let args: Vec<u32> = action.parameters.iter().map(|p| b[&p.name]).collect();
-        let (add, del) = normalized_effects(eff.0, eff.1);
+        let (mut add, mut del) = (eff.0, eff.1);
+        normalize_effects(&mut add, &mut del);
+        let name: Arc<str> = Arc::from(action.name.as_str());
         for (pos, neg) in clauses {
-            self.push_operator(Operator {
-                action: Arc::from(action.name.as_str()),
-                args: args.clone(),
-                pre_pos: pos.into_iter().collect(),
-                pre_neg: neg.into_iter().collect(),
-                add: add.clone(),
-                del: del.clone(),
+            let pos: Vec<AtomId> = pos.into_iter().collect();
+            let neg: Vec<AtomId> = neg.into_iter().collect();
+            self.push_operator(Operator::new(
+                name.clone(),
+                &args,
+                &pos,
+                &neg,
+                &add,
+                &del,
                 cost,
-            })?;
+            ))?;
         }
         Ok(())
     }
@@ -644,7 +725,7 @@ impl GroundTask {
     /// The `(action arg ...)` text of an operator.
     pub fn operator_text(&self, op: &Operator) -> String {
         let mut s = format!("({}", op.action);
-        for &a in &op.args {
+        for &a in op.args() {
             s.push(' ');
             s.push_str(&self.objects[a as usize]);
         }
@@ -655,13 +736,12 @@ impl GroundTask {
 
 /// An operator's adds and deletes sorted and without repeats; an atom both added and
 /// deleted is only added (it ends true).
-fn normalized_effects(mut add: Vec<AtomId>, mut del: Vec<AtomId>) -> (Vec<AtomId>, Vec<AtomId>) {
+fn normalize_effects(add: &mut Vec<AtomId>, del: &mut Vec<AtomId>) {
     add.sort_unstable();
     add.dedup();
     del.sort_unstable();
     del.dedup();
     del.retain(|d| add.binary_search(d).is_err());
-    (add, del)
 }
 
 fn simplify(parts: Vec<Gf>, is_and: bool) -> Gf {

@@ -47,18 +47,18 @@ impl TaskIndex {
         let mut negated_by_operators = vec![false; n_atoms];
         let mut only_deleted_by_users = vec![true; n_atoms];
         for o in &task.operators {
-            for &a in &o.pre_neg {
+            for &a in o.pre_neg() {
                 negated_by_operators[a as usize] = true;
             }
-            for &a in &o.pre_pos {
-                if !(o.add.is_empty() && o.del == [a]) {
+            for &a in o.pre_pos() {
+                if !(o.add().is_empty() && o.del() == [a]) {
                     only_deleted_by_users[a as usize] = false;
                 }
             }
         }
         Self {
-            adders: ops_with(|o| &o.add),
-            deleters: ops_with(|o| &o.del),
+            adders: ops_with(|o| o.add()),
+            deleters: ops_with(|o| o.del()),
             atoms_of_object: Rows::from_pairs(
                 task.objects.len(),
                 task.atoms

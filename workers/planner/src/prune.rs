@@ -105,17 +105,17 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             if !x.has_x_arg(i) {
                 // 1 and 2: operators that stay read X atoms only as they are initially and
                 // write none.
-                for &a in &op.pre_pos {
+                for &a in op.pre_pos() {
                     if x.mentions(a) && !holds(a) {
                         x.remove_atom_objects(a, &mut changed);
                     }
                 }
-                for &a in &op.pre_neg {
+                for &a in op.pre_neg() {
                     if x.mentions(a) && holds(a) {
                         x.remove_atom_objects(a, &mut changed);
                     }
                 }
-                for &a in op.add.iter().chain(&op.del) {
+                for &a in op.add().iter().chain(op.del()) {
                     if x.mentions(a) {
                         x.remove_atom_objects(a, &mut changed);
                     }
@@ -123,8 +123,8 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 continue;
             }
             // 3. Operators that go: effects outside X only as harmless deletes or token moves.
-            let outside_adds = op.add.iter().copied().filter(|&a| !x.mentions(a));
-            let outside_dels = op.del.iter().copied().filter(|&a| !x.mentions(a));
+            let outside_adds = op.add().iter().copied().filter(|&a| !x.mentions(a));
+            let outside_dels = op.del().iter().copied().filter(|&a| !x.mentions(a));
             // Outside adds: atoms that only get in the way, or the token leaving X (to the
             // atom every entry took it from). Outside deletes: atoms nothing needs false or
             // that only get in the way, or the token entering X (from that atom).
@@ -136,7 +136,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                         !negatively_used[a as usize]
                             && !obstructive[a as usize]
                             && op
-                                .del
+                                .del()
                                 .iter()
                                 .any(|&d| g.member[d as usize] && x.mentions(d))
                             && *returns
@@ -152,7 +152,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                     if let Some(g) = group_of(task, d, adders, deleters, &mut groups, init) {
                         // The token must go into X.
                         ok &= op
-                            .add
+                            .add()
                             .iter()
                             .any(|&a| g.member[a as usize] && x.mentions(a));
                         ok &= *returns
@@ -162,7 +162,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 }
             }
             if !ok {
-                for &o in &op.args {
+                for &o in op.args() {
                     changed |= x.remove(o);
                 }
             }
@@ -235,7 +235,7 @@ impl<'t> XSet<'t> {
     /// Whether operator `op` has an argument in X.
     fn has_x_arg(&self, op: usize) -> bool {
         self.task.operators[op]
-            .args
+            .args()
             .iter()
             .any(|&o| self.in_x[o as usize])
     }
@@ -274,7 +274,7 @@ fn token_returns_to(x: &XSet, g: &Group, g0: u32, adders: &Rows) -> bool {
         for &oi in adders.get(a as usize) {
             let op = &task.operators[oi as usize];
             let from = op
-                .del
+                .del()
                 .iter()
                 .copied()
                 .find(|&d| g.member[d as usize])
@@ -343,10 +343,10 @@ fn grow_group(
         // add outside the group, when it adds no member yet.
         for &oi in deleters.get(a as usize) {
             let op = &task.operators[oi as usize];
-            if op.add.iter().any(|&x| member[x as usize]) {
+            if op.add().iter().any(|&x| member[x as usize]) {
                 continue;
             }
-            let [only] = op.add.as_slice() else {
+            let [only] = op.add() else {
                 return None;
             };
             if !std::mem::replace(&mut member[*only as usize], true) {
@@ -356,14 +356,14 @@ fn grow_group(
         // An operator putting the token on `a` must take it from one of its preconditions.
         for &oi in adders.get(a as usize) {
             let op = &task.operators[oi as usize];
-            if op.del.iter().any(|&x| member[x as usize]) {
+            if op.del().iter().any(|&x| member[x as usize]) {
                 continue;
             }
             let from: Vec<u32> = op
-                .del
+                .del()
                 .iter()
                 .copied()
-                .filter(|d| op.pre_pos.contains(d))
+                .filter(|d| op.pre_pos().contains(d))
                 .collect();
             let [only] = from.as_slice() else {
                 return None;
@@ -392,14 +392,14 @@ fn grow_group(
     touching.dedup();
     for oi in touching {
         let op = &task.operators[oi as usize];
-        let adds = op.add.iter().filter(|&&a| member[a as usize]).count();
+        let adds = op.add().iter().filter(|&&a| member[a as usize]).count();
         let dels: Vec<u32> = op
-            .del
+            .del()
             .iter()
             .copied()
             .filter(|&d| member[d as usize])
             .collect();
-        if adds > 1 || dels.len() != adds || dels.iter().any(|d| !op.pre_pos.contains(d)) {
+        if adds > 1 || dels.len() != adds || dels.iter().any(|d| !op.pre_pos().contains(d)) {
             return None;
         }
     }

@@ -203,7 +203,7 @@ impl SuccessorGenerator {
     pub(crate) fn new(task: &GroundTask, kept: &[u32]) -> Self {
         let mut uses = vec![0u32; task.atoms.len()];
         for &i in kept {
-            for &a in &task.operators[i as usize].pre_pos {
+            for &a in task.operators[i as usize].pre_pos() {
                 uses[a as usize] += 1;
             }
         }
@@ -211,7 +211,7 @@ impl SuccessorGenerator {
             .iter()
             .map(|&i| {
                 task.operators[i as usize]
-                    .pre_pos
+                    .pre_pos()
                     .iter()
                     .copied()
                     .min_by_key(|&a| (uses[a as usize], a))
@@ -273,7 +273,7 @@ pub(crate) fn is_goal(goal: &GoalSpec, s: &State) -> bool {
 }
 
 pub(crate) fn applicable(op: &Operator, s: &State) -> bool {
-    op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
+    op.pre_pos().iter().all(|&a| test(s, a)) && op.pre_neg().iter().all(|&a| !test(s, a))
 }
 
 /// The open lists' priority of a node with cost `g` and estimate `h` (weights in
@@ -291,10 +291,10 @@ fn priority(kind: SearchKind) -> impl Fn(u64, u64) -> u64 {
 pub(crate) fn apply_into(state: &[u64], op: &Operator, out: &mut State) {
     out.clear();
     out.extend_from_slice(state);
-    for &d in &op.del {
+    for &d in op.del() {
         clear(out, d);
     }
-    for &a in &op.add {
+    for &a in op.add() {
         set(out, a);
     }
 }

@@ -162,10 +162,10 @@ impl EnvPlanner {
         self.task.fit(&mut s);
         for &o in plan {
             let op = &self.task.operators[o as usize];
-            for &d in &op.del {
+            for &d in op.del() {
                 crate::ground::clear(&mut s, d);
             }
-            for &a in &op.add {
+            for &a in op.add() {
                 set(&mut s, a);
             }
         }

@@ -128,7 +128,7 @@ fn removed_names(ptext: &str) -> Vec<String> {
     // No kept operator mentions a removed object.
     for &k in &pruning.kept {
         assert!(task.operators[k as usize]
-            .args
+            .args()
             .iter()
             .all(|a| !pruning.removed_objects.contains(a)));
     }

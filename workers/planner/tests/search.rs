@@ -340,15 +340,15 @@ proptest! {
 
 fn applicable(op: &foresight_planner::ground::Operator, s: &[u64]) -> bool {
     use foresight_planner::ground::test;
-    op.pre_pos.iter().all(|&a| test(s, a)) && op.pre_neg.iter().all(|&a| !test(s, a))
+    op.pre_pos().iter().all(|&a| test(s, a)) && op.pre_neg().iter().all(|&a| !test(s, a))
 }
 
 fn successor(op: &foresight_planner::ground::Operator, s: &[u64]) -> Vec<u64> {
     let mut next = s.to_vec();
-    op.del
+    op.del()
         .iter()
         .for_each(|&a| foresight_planner::ground::clear(&mut next, a));
-    op.add
+    op.add()
         .iter()
         .for_each(|&a| foresight_planner::ground::set(&mut next, a));
     next

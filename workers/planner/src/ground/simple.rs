@@ -12,7 +12,7 @@
 //! The result is exactly the general grounder's: the same operators in the same order, and
 //! the same atoms interned in the same order (preconditions, then effects, skipped for a
 //! contradictory precondition), so atom ids, states and tie-breaking are unchanged.
-use super::{normalized_effects, AtomId, GroundError, GroundTask, Operator};
+use super::{normalize_effects, AtomId, GroundError, GroundTask, Operator};
 use crate::hash::{FastMap, FastSet};
 use crate::pddl::{Action, Condition, CostExpr, Effect, Term};
 use std::collections::HashMap;
@@ -380,10 +380,7 @@ pub(super) fn ground_simple(
         key: Vec::new(),
         name: Arc::from(action.name.as_str()),
         costs_count,
-        positive_pre: count(&schema.literals, |l| matches!(l, Literal::Fluent(_, true))),
-        negative_pre: count(&schema.literals, |l| matches!(l, Literal::Fluent(_, false))),
-        adds: count(&schema.effects, |e| e.1),
-        deletes: count(&schema.effects, |e| !e.1),
+        lists: Default::default(),
         last: vec![
             (u64::MAX, 0);
             count(&schema.literals, |l| matches!(l, Literal::Fluent(..)))
@@ -407,13 +404,8 @@ struct Grounding<'a> {
     /// The schema's name, shared by its operators.
     name: Arc<str>,
     costs_count: bool,
-    /// How many positive and negative fluent preconditions, adds and deletes the schema has:
-    /// each operator's lists are allocated once at their size (growing them one push at a
-    /// time was a fifth of grounding).
-    positive_pre: usize,
-    negative_pre: usize,
-    adds: usize,
-    deletes: usize,
+    /// Buffers for an operator's positive and negative preconditions, adds and deletes.
+    lists: [Vec<AtomId>; 4],
     /// Per fluent atom of the schema (preconditions in order, then effects), the packed key
     /// and id it had in the previous operator: the innermost parameter changes fastest, so
     /// most atoms repeat from one operator to the next and skip the table (a third of
@@ -546,8 +538,30 @@ impl Grounding<'_> {
     /// Adds the operator of the complete binding.
     fn emit(&mut self, task: &mut GroundTask, compiler: &mut Compiler) -> Result<(), GroundError> {
         let schema = self.schema;
-        let mut pos = Vec::with_capacity(self.positive_pre);
-        let mut neg = Vec::with_capacity(self.negative_pre);
+        // The lists are built in buffers kept across operators; the operator copies them
+        // into its one allocation.
+        let [mut pos, mut neg, mut add, mut del] = std::mem::take(&mut self.lists);
+        pos.clear();
+        neg.clear();
+        add.clear();
+        del.clear();
+        let result = self.emit_into(
+            task,
+            compiler,
+            schema,
+            [&mut pos, &mut neg, &mut add, &mut del],
+        );
+        self.lists = [pos, neg, add, del];
+        result
+    }
+
+    fn emit_into(
+        &mut self,
+        task: &mut GroundTask,
+        compiler: &mut Compiler,
+        schema: &Schema,
+        [pos, neg, add, del]: [&mut Vec<AtomId>; 4],
+    ) -> Result<(), GroundError> {
         let mut slot = 0;
         for l in &schema.literals {
             if let Literal::Fluent(a, positive) = l {
@@ -567,8 +581,6 @@ impl Grounding<'_> {
         if pos.iter().any(|p| neg.binary_search(p).is_ok()) {
             return Ok(()); // p and not p: no operator, and no effects interned
         }
-        let mut add = Vec::with_capacity(self.adds);
-        let mut del = Vec::with_capacity(self.deletes);
         for (a, is_add) in &schema.effects {
             let id = self.intern(task, compiler, slot, a);
             slot += 1;
@@ -595,16 +607,16 @@ impl Grounding<'_> {
             };
         }
         let cost = if self.costs_count { cost as u64 } else { 1 };
-        let (add, del) = normalized_effects(add, del);
-        task.push_operator(Operator {
-            action: self.name.clone(),
-            args: self.binding.clone(),
-            pre_pos: pos,
-            pre_neg: neg,
+        normalize_effects(add, del);
+        task.push_operator(Operator::new(
+            self.name.clone(),
+            &self.binding,
+            pos,
+            neg,
             add,
             del,
             cost,
-        })
+        ))
     }
 }
 

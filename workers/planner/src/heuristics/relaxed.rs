@@ -244,7 +244,7 @@ impl RelaxedTask {
         let (true_fact, goal_fact) = (atoms as u32, atoms as u32 + 1);
         let negated = kept
             .iter()
-            .flat_map(|&i| task.operators[i as usize].pre_neg.iter())
+            .flat_map(|&i| task.operators[i as usize].pre_neg().iter())
             .chain(goal.clauses.iter().flat_map(|(_, n)| n.iter()));
         let (complement, complements) = complement_facts(atoms, negated);
         let facts = atoms + 2 + complements.len();
@@ -252,7 +252,7 @@ impl RelaxedTask {
         let mut ops: Vec<RelaxedOp> = Vec::with_capacity(kept.len() + goal.clauses.len());
         for &i in kept {
             let o = &task.operators[i as usize];
-            push_precondition(&mut pre, &o.pre_pos, &o.pre_neg, &complement, true_fact);
+            push_precondition(&mut pre, o.pre_pos(), o.pre_neg(), &complement, true_fact);
             push_adds(&mut add, o, &complement);
             ops.push(RelaxedOp {
                 cost: o.cost,
@@ -365,9 +365,9 @@ fn push_precondition(
 
 /// Appends a relaxed add row: the operator's adds and the complements of its deletes.
 fn push_adds(rows: &mut Rows, o: &crate::ground::Operator, complement: &[u32]) {
-    rows.extend(o.add.iter().copied());
+    rows.extend(o.add().iter().copied());
     rows.extend(
-        o.del
+        o.del()
             .iter()
             .filter(|&&d| complement[d as usize] != u32::MAX)
             .map(|&d| complement[d as usize]),
@@ -397,11 +397,11 @@ impl RelaxedBase {
     pub(crate) fn new(task: &GroundTask) -> Self {
         let atoms = task.atoms.len();
         let true_fact = atoms as u32;
-        let negated = task.operators.iter().flat_map(|o| o.pre_neg.iter());
+        let negated = task.operators.iter().flat_map(|o| o.pre_neg().iter());
         let (complement, complements) = complement_facts(atoms, negated);
         let (mut pre, mut add) = (Rows::new(), Rows::new());
         for o in &task.operators {
-            push_precondition(&mut pre, &o.pre_pos, &o.pre_neg, &complement, true_fact);
+            push_precondition(&mut pre, o.pre_pos(), o.pre_neg(), &complement, true_fact);
             push_adds(&mut add, o, &complement);
         }
         let consumers = pre.transpose(atoms + 2 + complements.len());

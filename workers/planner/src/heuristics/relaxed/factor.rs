@@ -124,9 +124,9 @@ impl RelaxedTask {
                 continue;
             };
             let op = &task.operators[i as usize];
-            for (k, p) in op.args.iter().enumerate() {
-                let candidate = !op.args[..k].contains(p)
-                    && !op.args[k + 1..].contains(p)
+            for (k, p) in op.args().iter().enumerate() {
+                let candidate = !op.args()[..k].contains(p)
+                    && !op.args()[k + 1..].contains(p)
                     && !self.adds_of(o).iter().any(|&f| args_of(f).contains(p));
                 if !candidate {
                     continue;
@@ -138,7 +138,7 @@ impl RelaxedTask {
                 let name = op.action.as_bytes();
                 h.write_usize(name.len());
                 h.write(&name[..name.len().min(8)]);
-                for (j, &a) in op.args.iter().enumerate() {
+                for (j, &a) in op.args().iter().enumerate() {
                     h.write_u32(if j == k { NONE } else { a });
                 }
                 h.write_u64(self.ops[o].cost);
@@ -284,7 +284,7 @@ impl RelaxedTask {
                         let op = &task.operators[i as usize];
                         let next = actions.len() as u32;
                         let id = *actions.entry(&*op.action).or_insert(next);
-                        (id, op.args.clone())
+                        (id, op.args().to_vec())
                     }
                     None => (NONE, Vec::new()),
                 };
