@@ -35,40 +35,56 @@ impl SExpr {
     }
 }
 
+/// Whether `b` is an ASCII byte that [`char::is_whitespace`] accepts (the line feed aside).
+fn is_ascii_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c)
+}
+
+/// Whether the character starting at byte `i` of `text` (not ASCII) is whitespace, and its
+/// length in bytes.
+fn wide_char(text: &str, i: usize) -> (bool, usize) {
+    let c = text[i..].chars().next().expect("a character starts here");
+    (c.is_whitespace(), c.len_utf8())
+}
+
 /// Reads exactly one top-level expression from `text` (comments start with `;`).
+///
+/// It walks bytes, not characters (a large problem file is 100 kB, and reading it char by
+/// char was most of parsing); bytes of non-ASCII characters are decoded where they occur,
+/// so positions still count characters.
 pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
+    let bytes = text.as_bytes();
     let mut stack: Vec<(Vec<SExpr>, Pos)> = Vec::new();
     let mut done: Option<SExpr> = None;
     let (mut line, mut col) = (1u32, 1u32);
-    let mut chars = text.chars().peekable();
+    let mut i = 0;
     let err = |pos: Pos, message: String| ParseError {
         file: file.to_string(),
         pos,
         message,
     };
-    while let Some(&c) = chars.peek() {
+    while i < bytes.len() {
         let pos = Pos { line, col };
-        match c {
-            '\n' => {
-                chars.next();
+        let b = bytes[i];
+        match b {
+            b'\n' => {
+                i += 1;
                 line += 1;
                 col = 1;
             }
-            c if c.is_whitespace() => {
-                chars.next();
+            _ if is_ascii_space(b) => {
+                i += 1;
                 col += 1;
             }
-            ';' => {
-                while let Some(&c) = chars.peek() {
-                    if c == '\n' {
-                        break;
-                    }
-                    chars.next();
-                    col += 1;
+            b';' => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    // One column per character: count the bytes that start one.
+                    col += u32::from(bytes[i] & 0xc0 != 0x80);
+                    i += 1;
                 }
             }
-            '(' => {
-                chars.next();
+            b'(' => {
+                i += 1;
                 col += 1;
                 if done.is_some() {
                     return Err(err(
@@ -78,8 +94,8 @@ pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
                 }
                 stack.push((Vec::new(), pos));
             }
-            ')' => {
-                chars.next();
+            b')' => {
+                i += 1;
                 col += 1;
                 let (items, start) = stack
                     .pop()
@@ -90,16 +106,29 @@ pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
                     None => done = Some(list),
                 }
             }
+            _ if b >= 0x80 && wide_char(text, i).0 => {
+                i += wide_char(text, i).1;
+                col += 1;
+            }
             _ => {
-                let mut sym = String::new();
-                while let Some(&c) = chars.peek() {
-                    if c.is_whitespace() || c == '(' || c == ')' || c == ';' {
+                let start = i;
+                while i < bytes.len() {
+                    let b = bytes[i];
+                    if b == b'\n' || is_ascii_space(b) || matches!(b, b'(' | b')' | b';') {
                         break;
                     }
-                    sym.push(c.to_ascii_lowercase());
-                    chars.next();
+                    if b >= 0x80 {
+                        let (space, len) = wide_char(text, i);
+                        if space {
+                            break;
+                        }
+                        i += len;
+                    } else {
+                        i += 1;
+                    }
                     col += 1;
                 }
+                let sym = text[start..i].to_ascii_lowercase();
                 match stack.last_mut() {
                     Some((parent, _)) => parent.push(SExpr::Atom(sym, pos)),
                     None => return Err(err(pos, format!("expected '(' but found `{sym}`"))),
@@ -127,6 +156,19 @@ mod tests {
         assert_eq!(items[0].as_atom(), Some("define"));
         assert_eq!(items[1].as_list().unwrap()[0].as_atom(), Some("domain"));
         assert_eq!(items[2].pos(), Pos { line: 3, col: 3 });
+    }
+
+    #[test]
+    fn positions_count_characters_and_unicode_spaces_separate() {
+        // "é" is two bytes but one column; U+00A0 and U+2003 are whitespace.
+        let e = read("t", "; é é\n(é\u{a0}Ab\u{2003}(c))").unwrap();
+        let items = e.as_list().unwrap();
+        assert_eq!(items[0].as_atom(), Some("é"));
+        assert_eq!(items[1].as_atom(), Some("ab"));
+        assert_eq!(items[1].pos(), Pos { line: 2, col: 4 });
+        assert_eq!(items[2].pos(), Pos { line: 2, col: 7 });
+        let e = read("t", "; ü\n  ü)").unwrap_err();
+        assert_eq!(e.pos, Pos { line: 2, col: 3 });
     }
 
     #[test]
