@@ -7,6 +7,7 @@
 //! one operator per disjunct, each a conjunction of positive and negative fluent literals.
 //! Conjunctive schemas (both project domains) go through a compiled grounder instead
 //! (`ground/simple.rs`), which gives exactly the same task about ten times faster.
+use crate::hash::{FastMap, FastSet};
 use crate::index::TaskIndex;
 use crate::pddl::{Action, Condition, CostExpr, Domain, Effect, Problem, Term, Typed};
 use std::collections::{BTreeSet, HashMap, HashSet};
@@ -173,12 +174,12 @@ pub struct GroundTask {
     object_types: Vec<String>,
     /// Fluent atoms as (predicate, object indices).
     pub atoms: Vec<(String, Vec<u32>)>,
-    atom_index: HashMap<(String, Vec<u32>), AtomId>,
+    atom_index: FastMap<(String, Vec<u32>), AtomId>,
     /// The operators.
     pub operators: Vec<Operator>,
     domain: Domain,
     fluent_predicates: HashSet<String>,
-    statics: HashSet<(String, Vec<u32>)>,
+    statics: FastSet<(String, Vec<u32>)>,
     /// The operator indices every search shares, built on first use and dropped when an atom
     /// is interned (operators change only while grounding).
     index: OnceLock<TaskIndex>,
@@ -308,11 +309,11 @@ impl GroundTask {
             objects,
             object_types,
             atoms: Vec::new(),
-            atom_index: HashMap::new(),
+            atom_index: FastMap::default(),
             operators: Vec::new(),
             domain: domain.clone(),
             fluent_predicates,
-            statics: HashSet::new(),
+            statics: FastSet::default(),
             index: OnceLock::new(),
         };
         for a in &problem.init {
@@ -321,7 +322,7 @@ impl GroundTask {
                 task.statics.insert((a.predicate.clone(), args));
             }
         }
-        let mut functions: HashMap<(String, Vec<u32>), i64> = HashMap::new();
+        let mut functions: FastMap<(String, Vec<u32>), i64> = FastMap::default();
         for (f, args, v) in &problem.numeric_init {
             let idx = args
                 .iter()
@@ -597,7 +598,7 @@ impl GroundTask {
     fn ground_action(
         &mut self,
         action: &Action,
-        functions: &HashMap<(String, Vec<u32>), i64>,
+        functions: &FastMap<(String, Vec<u32>), i64>,
         costs: bool,
     ) -> Result<(), GroundError> {
         let mut b = HashMap::new();
@@ -615,7 +616,7 @@ impl GroundTask {
         domains: &[Vec<u32>],
         i: usize,
         b: &mut HashMap<String, u32>,
-        functions: &HashMap<(String, Vec<u32>), i64>,
+        functions: &FastMap<(String, Vec<u32>), i64>,
         costs: bool,
     ) -> Result<(), GroundError> {
         if self.prunes(action, b) {

@@ -136,7 +136,7 @@ impl Packer {
 
 impl Compiler {
     /// Integer keys for `task`'s statics and the problem's function values.
-    pub(super) fn new(task: &GroundTask, values: &HashMap<(String, Vec<u32>), i64>) -> Self {
+    pub(super) fn new(task: &GroundTask, values: &FastMap<(String, Vec<u32>), i64>) -> Self {
         let mut c = Compiler {
             predicates: Vec::new(),
             predicate_ids: HashMap::new(),
