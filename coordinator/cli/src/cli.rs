@@ -353,6 +353,11 @@ pub struct PlanArgs {
     /// optimality either way).
     #[arg(long)]
     pub no_pruning: bool,
+    /// Keep counter predicates (e.g. homes' container loads) in the heuristics' relaxation:
+    /// by default they are left out except for the goal's objects, which merges their
+    /// operators' copies (for comparisons; optimal either way).
+    #[arg(long)]
+    pub keep_counters: bool,
     /// Lazy evaluation: successors are evaluated when taken from the queue, not when
     /// generated (`--search astar`: queued with an admissible bound from their parent,
     /// still optimal; the default configuration always does this).

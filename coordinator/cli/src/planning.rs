@@ -59,6 +59,13 @@ pub fn plan(a: PlanArgs) -> Outcome {
     // operator, tens of thousands of operators) to the OS rather than free them one by one,
     // a tenth of a large restaurant's run.
     let task = std::mem::ManuallyDrop::new(task);
+    // Counters (homes' loads) out of the relaxation, but for the goal's objects: the same
+    // estimates on our corpus, 2-3.5x faster on 14-room homes (docs/BENCHMARKS.md).
+    let (ignores, spares) = if a.keep_counters {
+        (Vec::new(), Vec::new())
+    } else {
+        task.counter_predicates(&goal)
+    };
     let config = SearchConfig {
         kind: match a.search {
             SearchArg::Astar => SearchKind::Astar,
@@ -80,8 +87,8 @@ pub fn plan(a: PlanArgs) -> Outcome {
         memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),
         prune_objects: !a.no_pruning,
         lazy: a.lazy,
-        relaxation_ignores: Vec::new(),
-        relaxation_spares: Vec::new(),
+        relaxation_ignores: ignores,
+        relaxation_spares: spares,
     };
     let portfolio = a.heuristic == HeuristicArg::Auto && a.search == SearchArg::Astar;
     let (outcome, stats) = if portfolio {

@@ -723,6 +723,66 @@ impl GroundTask {
         s.resize(self.state_words(), 0);
     }
 
+    /// Counter predicates that an admissible heuristic may leave out of its relaxation to
+    /// merge operators, with the objects whose atoms of them it should keep (those the goal
+    /// mentions). A predicate qualifies when the goal does not use it and its last
+    /// parameter's type is a counter's: no other fluent predicate's parameters share it (nor a
+    /// type above or below it), and a static predicate relates two of its values (a successor
+    /// relation). Homes' container loads are one (`load ?c ?n` with `next ?n ?m`: every pick
+    /// and place comes in one copy per load), and dropping it from the relaxation makes the
+    /// copies one operator (a restaurant's `filled ?i ?x` is not: no static relates two
+    /// contents, and there it would cost more than it saves). The relaxation only gets coarser, so
+    /// hmax and LM-cut stay admissible; they are less informed wherever the value matters to
+    /// a relaxed plan (a full container is why the goal's objects keep theirs).
+    pub fn counter_predicates(&self, goal: &GoalSpec) -> (Vec<String>, Vec<u32>) {
+        let d = &self.domain;
+        let related = |a: &str, b: &str| d.is_subtype(a, b) || d.is_subtype(b, a);
+        let in_goal: HashSet<&str> = goal
+            .clauses
+            .iter()
+            .flat_map(|(p, n)| p.iter().chain(n))
+            .map(|&a| self.atoms[a as usize].0.as_str())
+            .collect();
+        let fluent: Vec<&crate::pddl::PredicateDecl> = d
+            .predicates
+            .iter()
+            .filter(|p| self.fluent_predicates.contains(&p.name))
+            .collect();
+        let predicates: Vec<String> = fluent
+            .iter()
+            .filter(|p| p.parameters.len() >= 2 && !in_goal.contains(p.name.as_str()))
+            .filter(|p| {
+                let value = &p.parameters[p.parameters.len() - 1].type_name;
+                let successor = d.predicates.iter().any(|q| {
+                    !self.fluent_predicates.contains(&q.name)
+                        && q.parameters
+                            .iter()
+                            .filter(|t| related(&t.type_name, value))
+                            .count()
+                            >= 2
+                });
+                value != "object"
+                    && successor
+                    && fluent.iter().all(|q| {
+                        q.parameters.iter().enumerate().all(|(k, t)| {
+                            (q.name == p.name && k == p.parameters.len() - 1)
+                                || !related(&t.type_name, value)
+                        })
+                    })
+            })
+            .map(|p| p.name.clone())
+            .collect();
+        let mut spares: Vec<u32> = goal
+            .clauses
+            .iter()
+            .flat_map(|(p, n)| p.iter().chain(n))
+            .flat_map(|&a| self.atoms[a as usize].1.iter().copied())
+            .collect();
+        spares.sort_unstable();
+        spares.dedup();
+        (predicates, spares)
+    }
+
     /// The `(action arg ...)` text of an operator.
     pub fn operator_text(&self, op: &Operator) -> String {
         let mut s = format!("({}", op.action);

@@ -45,14 +45,16 @@ pub struct SearchConfig {
     /// admissible bound from their parent's evaluation and evaluated when they come out
     /// first (still optimal; [`optimal_portfolio`] always uses it).
     pub lazy: bool,
-    /// Predicates whose atoms hadd and FF leave out of their relaxation
+    /// Predicates whose atoms the heuristic leaves out of its relaxation
     /// ([`RelaxedTask::without_predicates`]): faster estimates where the atoms multiply
-    /// operators and guide little (homes' load counters); the plans are as valid, their cost
-    /// may differ. hmax and LM-cut ignore it.
+    /// operators and guide little (homes' load counters,
+    /// [`crate::ground::GroundTask::counter_predicates`]). The relaxation only gets coarser,
+    /// so hmax and LM-cut stay admissible and A* optimal; with hadd and FF the plans are as
+    /// valid, their cost may differ.
     pub relaxation_ignores: Vec<String>,
     /// Objects (task indices, ascending) whose atoms of `relaxation_ignores` stay in the
-    /// relaxation: homes spare the full containers a goal names, so that FF sees they must
-    /// be emptied first.
+    /// relaxation: homes spare the full containers a goal names, so that the heuristic sees
+    /// they must be emptied first.
     pub relaxation_spares: Vec<u32>,
 }
 
@@ -150,9 +152,7 @@ pub fn search_with_work_limit(
     };
     stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
     let mut relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
-    if matches!(config.heuristic, HeuristicKind::Ff | HeuristicKind::Hadd)
-        && !config.relaxation_ignores.is_empty()
-    {
+    if !config.relaxation_ignores.is_empty() {
         relaxed =
             relaxed.without_predicates(task, &config.relaxation_ignores, &config.relaxation_spares);
     }
@@ -969,8 +969,8 @@ pub fn optimal_portfolio(
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
         lazy: true,
-        relaxation_ignores: Vec::new(),
-        relaxation_spares: Vec::new(),
+        relaxation_ignores: config.relaxation_ignores.clone(),
+        relaxation_spares: config.relaxation_spares.clone(),
     };
     let (outcome, mut stats) =
         search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
@@ -991,8 +991,8 @@ pub fn optimal_portfolio(
         memory_limit: config.memory_limit,
         prune_objects: config.prune_objects,
         lazy: true,
-        relaxation_ignores: Vec::new(),
-        relaxation_spares: Vec::new(),
+        relaxation_ignores: config.relaxation_ignores.clone(),
+        relaxation_spares: config.relaxation_spares.clone(),
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

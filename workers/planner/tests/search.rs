@@ -511,3 +511,100 @@ fn spared_load_counters_show_ff_a_full_goal_container() {
     );
     assert!(text.contains("(pick a table"), "{text}");
 }
+
+/// Counter predicates are found generically (homes' `load`, with its successor relation
+/// `next`; nothing in a restaurant, whose `filled` values have no such relation), the goal's
+/// objects keep theirs, and A* with hmax, LM-cut and the portfolio on the relaxation without
+/// them finds the same optimal costs, here on a full goal container (where the counter
+/// matters) and on the first tasks of a generated home.
+#[test]
+fn leaving_counters_out_of_the_relaxation_keeps_a_star_optimal() {
+    use foresight_planner::problem::{domain_text, problem_text};
+    use foresight_planner::search::optimal_portfolio;
+    use foresight_world::home::{self, HomeSettings};
+    use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+    use foresight_world::states;
+
+    use foresight_planner::ground::{GoalSpec, State};
+    fn solve(
+        task: &GroundTask,
+        init: &State,
+        goal: &GoalSpec,
+        ignores: &[String],
+        spares: &[u32],
+    ) -> Vec<u64> {
+        let mut costs = Vec::new();
+        for heuristic in [HeuristicKind::Hmax, HeuristicKind::Lmcut] {
+            let config = SearchConfig {
+                heuristic,
+                relaxation_ignores: ignores.to_vec(),
+                relaxation_spares: spares.to_vec(),
+                ..SearchConfig::default()
+            };
+            match search(task, init, goal, &config).0 {
+                Outcome::Solved { cost, .. } => costs.push(cost),
+                other => panic!("{heuristic:?}: {other:?}"),
+            }
+        }
+        let config = SearchConfig {
+            relaxation_ignores: ignores.to_vec(),
+            relaxation_spares: spares.to_vec(),
+            ..SearchConfig::default()
+        };
+        match optimal_portfolio(task, init, goal, &config).0 {
+            Outcome::Solved { cost, .. } => costs.push(cost),
+            other => panic!("portfolio: {other:?}"),
+        }
+        costs
+    }
+    let check = |domain_src: &str, problem: &str, counters: &[&str]| {
+        let domain = parse_domain("d.pddl", domain_src).unwrap();
+        let p = parse_problem("p.pddl", problem).unwrap();
+        let mut task = GroundTask::new(&domain, &p).unwrap();
+        let init = task.initial_state(&p).unwrap();
+        let goal = task.goal(&p.goal).unwrap();
+        let (ignores, spares) = task.counter_predicates(&goal);
+        assert_eq!(ignores, counters);
+        for (pos, neg) in &goal.clauses {
+            for &a in pos.iter().chain(neg) {
+                for o in &task.atoms[a as usize].1 {
+                    assert!(spares.binary_search(o).is_ok());
+                }
+            }
+        }
+        let exact = solve(&task, &init, &goal, &[], &[]);
+        assert!(exact.windows(2).all(|w| w[0] == w[1]), "{exact:?}");
+        assert_eq!(solve(&task, &init, &goal, &ignores, &spares), exact);
+        // Without sparing the goal's objects: coarser still, and still optimal.
+        assert_eq!(solve(&task, &init, &goal, &ignores, &[]), exact);
+        exact[0]
+    };
+    let full_table = "(define (problem full-table) (:domain home)
+      (:objects start - location table shelf floor - container a b - item n0 n1 - count)
+      (:init (robot-at start) (hand-free) (next n0 n1)
+        (at a table) (load table n1) (at b shelf) (load shelf n1) (load floor n0)
+        (allowed a table) (allowed a shelf) (allowed a floor)
+        (allowed b table) (allowed b shelf) (allowed b floor)
+        (= (distance start table) 10) (= (distance start shelf) 10) (= (distance start floor) 10)
+        (= (distance table start) 10) (= (distance shelf start) 10) (= (distance floor start) 10)
+        (= (distance table shelf) 20) (= (distance shelf table) 20)
+        (= (distance table floor) 5) (= (distance floor table) 5)
+        (= (distance shelf floor) 20) (= (distance floor shelf) 20)
+        (= (total-cost) 0))
+      (:goal (at b table)) (:metric minimize (total-cost)))";
+    let home_domain = foresight_planner::problem::HOME_DOMAIN;
+    // Empty the table (a to the floor: 10 + 100 + 5 + 100), fetch b (20 + 100 + 20 + 100).
+    assert_eq!(check(home_domain, full_table, &["load"]), 455);
+    let env = home::generate(5, HomeSettings { rooms: Some(3) }).unwrap();
+    let state = states::random_state(&env, 2).unwrap();
+    for t in env.tasks.tasks.iter().take(3) {
+        let problem = problem_text(&env, &state, &t.task.id, &t.task.goal);
+        check(domain_text(env.domain), &problem, &["load"]);
+    }
+    let env =
+        restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural).unwrap();
+    let state = states::random_state(&env, 1).unwrap();
+    let t = &env.tasks.tasks[0].task;
+    let problem = problem_text(&env, &state, &t.id, &t.goal);
+    check(domain_text(env.domain), &problem, &[]);
+}
