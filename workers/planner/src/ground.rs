@@ -772,15 +772,7 @@ impl GroundTask {
             })
             .map(|p| p.name.clone())
             .collect();
-        let mut spares: Vec<u32> = goal
-            .clauses
-            .iter()
-            .flat_map(|(p, n)| p.iter().chain(n))
-            .flat_map(|&a| self.atoms[a as usize].1.iter().copied())
-            .collect();
-        spares.sort_unstable();
-        spares.dedup();
-        (predicates, spares)
+        (predicates, goal.objects(self))
     }
 
     /// The `(action arg ...)` text of an operator.

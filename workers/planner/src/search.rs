@@ -954,11 +954,11 @@ pub fn optimal_portfolio(
     config: &SearchConfig,
 ) -> (Outcome, SearchStats) {
     let start = Instant::now();
+    // Both stages keep the caller's limits, pruning and relaxation; the rest is fixed here.
     let first = SearchConfig {
         kind: SearchKind::Astar,
         heuristic: HeuristicKind::Hmax,
         preferred_operators: false,
-        time_limit: config.time_limit,
         expansion_limit: Some(
             config
                 .expansion_limit
@@ -966,11 +966,8 @@ pub fn optimal_portfolio(
                     l.min(PORTFOLIO_HMAX_EXPANSIONS)
                 }),
         ),
-        memory_limit: config.memory_limit,
-        prune_objects: config.prune_objects,
         lazy: true,
-        relaxation_ignores: config.relaxation_ignores.clone(),
-        relaxation_spares: config.relaxation_spares.clone(),
+        ..config.clone()
     };
     let (outcome, mut stats) =
         search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
@@ -981,18 +978,12 @@ pub fn optimal_portfolio(
         return (outcome, stats);
     }
     let second = SearchConfig {
-        kind: SearchKind::Astar,
         heuristic: HeuristicKind::Lmcut,
-        preferred_operators: false,
         time_limit: config.time_limit.map(|t| t.saturating_sub(start.elapsed())),
         expansion_limit: config
             .expansion_limit
             .map(|l| l.saturating_sub(stats.expanded)),
-        memory_limit: config.memory_limit,
-        prune_objects: config.prune_objects,
-        lazy: true,
-        relaxation_ignores: config.relaxation_ignores.clone(),
-        relaxation_spares: config.relaxation_spares.clone(),
+        ..first
     };
     let (outcome, more) = search(task, init, goal, &second);
     stats.expanded += more.expanded;

@@ -453,13 +453,8 @@ fn work_limits_are_deterministic() {
     assert_eq!((x, sx.expanded), (y, sy.expanded));
 }
 
-/// Homes' load counters left out of FF's relaxation, except a spared container's: placing an
-/// item on a full table (capacity 1 here) needs the table emptied first. Without the table's
-/// counters FF's estimate misses that; with them spared it counts the pick, and the plan
-/// found (with the real operators either way) validates.
-#[test]
-fn spared_load_counters_show_ff_a_full_goal_container() {
-    let problem = "(define (problem full-table) (:domain home)
+/// A home whose table (capacity 1: counts n0, n1) holds `a`, with `b` to be put on it.
+const FULL_TABLE: &str = "(define (problem full-table) (:domain home)
       (:objects start - location table shelf floor - container a b - item n0 n1 - count)
       (:init (robot-at start) (hand-free) (next n0 n1)
         (at a table) (load table n1) (at b shelf) (load shelf n1) (load floor n0)
@@ -472,6 +467,14 @@ fn spared_load_counters_show_ff_a_full_goal_container() {
         (= (distance shelf floor) 20) (= (distance floor shelf) 20)
         (= (total-cost) 0))
       (:goal (at b table)) (:metric minimize (total-cost)))";
+
+/// Homes' load counters left out of FF's relaxation, except a spared container's: placing an
+/// item on a full table (capacity 1 here) needs the table emptied first. Without the table's
+/// counters FF's estimate misses that; with them spared it counts the pick, and the plan
+/// found (with the real operators either way) validates.
+#[test]
+fn spared_load_counters_show_ff_a_full_goal_container() {
+    let problem = FULL_TABLE;
     let domain = parse_domain("home.pddl", foresight_planner::problem::HOME_DOMAIN).unwrap();
     let p = parse_problem("p.pddl", problem).unwrap();
     let mut task = GroundTask::new(&domain, &p).unwrap();
@@ -579,22 +582,10 @@ fn leaving_counters_out_of_the_relaxation_keeps_a_star_optimal() {
         assert_eq!(solve(&task, &init, &goal, &ignores, &[]), exact);
         exact[0]
     };
-    let full_table = "(define (problem full-table) (:domain home)
-      (:objects start - location table shelf floor - container a b - item n0 n1 - count)
-      (:init (robot-at start) (hand-free) (next n0 n1)
-        (at a table) (load table n1) (at b shelf) (load shelf n1) (load floor n0)
-        (allowed a table) (allowed a shelf) (allowed a floor)
-        (allowed b table) (allowed b shelf) (allowed b floor)
-        (= (distance start table) 10) (= (distance start shelf) 10) (= (distance start floor) 10)
-        (= (distance table start) 10) (= (distance shelf start) 10) (= (distance floor start) 10)
-        (= (distance table shelf) 20) (= (distance shelf table) 20)
-        (= (distance table floor) 5) (= (distance floor table) 5)
-        (= (distance shelf floor) 20) (= (distance floor shelf) 20)
-        (= (total-cost) 0))
-      (:goal (at b table)) (:metric minimize (total-cost)))";
+
     let home_domain = foresight_planner::problem::HOME_DOMAIN;
     // Empty the table (a to the floor: 10 + 100 + 5 + 100), fetch b (20 + 100 + 20 + 100).
-    assert_eq!(check(home_domain, full_table, &["load"]), 455);
+    assert_eq!(check(home_domain, FULL_TABLE, &["load"]), 455);
     let env = home::generate(5, HomeSettings { rooms: Some(3) }).unwrap();
     let state = states::random_state(&env, 2).unwrap();
     for t in env.tasks.tasks.iter().take(3) {
