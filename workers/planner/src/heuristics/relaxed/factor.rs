@@ -29,17 +29,96 @@ use std::hash::Hasher;
 const NONE: u32 = u32::MAX;
 
 /// An operator while projecting: schema, arguments (`NONE` once projected), cost, sorted
-/// preconditions and effects.
+/// preconditions and effects (the three lists in one allocation: a 31-location restaurant
+/// has 36,000 operators, and allocations were most of the projection's time).
 #[derive(Debug, Clone)]
 struct Op {
     action: u32,
-    args: Vec<u32>,
     cost: u64,
-    pre: Vec<u32>,
-    add: Vec<u32>,
     original: Option<u32>,
-    /// The operators of the task being projected that this one stands for.
+    /// Its index in the task being projected (`NONE` for a Q operator, which stands for
+    /// none).
+    me: u32,
+    /// The operators of the task being projected that this one stands for, once merged;
+    /// empty before (standing for itself alone).
     members: Vec<u32>,
+    /// Arguments, preconditions, effects.
+    lists: Vec<u32>,
+    n_args: u32,
+    n_pre: u32,
+}
+
+impl Op {
+    /// An operator with these arguments, preconditions and effects (sorted here).
+    fn new(
+        action: u32,
+        cost: u64,
+        original: Option<u32>,
+        me: u32,
+        args: &[u32],
+        pre: &[u32],
+        add: &[u32],
+    ) -> Self {
+        let mut lists = Vec::with_capacity(args.len() + pre.len() + add.len());
+        lists.extend_from_slice(args);
+        lists.extend_from_slice(pre);
+        lists.extend_from_slice(add);
+        let (n_args, n_pre) = (args.len(), pre.len());
+        lists[n_args..n_args + n_pre].sort_unstable();
+        lists[n_args + n_pre..].sort_unstable();
+        Op {
+            action,
+            cost,
+            original,
+            me,
+            members: Vec::new(),
+            lists,
+            n_args: n_args as u32,
+            n_pre: n_pre as u32,
+        }
+    }
+
+    fn args(&self) -> &[u32] {
+        &self.lists[..self.n_args as usize]
+    }
+
+    fn pre(&self) -> &[u32] {
+        &self.lists[self.n_args as usize..(self.n_args + self.n_pre) as usize]
+    }
+
+    fn add(&self) -> &[u32] {
+        &self.lists[(self.n_args + self.n_pre) as usize..]
+    }
+
+    /// Replaces the preconditions by `pre` (sorted here).
+    fn set_pre(&mut self, pre: &[u32]) {
+        let (a, p) = (self.n_args as usize, self.n_pre as usize);
+        let add_len = self.lists.len() - a - p;
+        let mut lists = Vec::with_capacity(a + pre.len() + add_len);
+        lists.extend_from_slice(&self.lists[..a]);
+        lists.extend_from_slice(pre);
+        lists.extend_from_slice(&self.lists[a + p..]);
+        lists[a..a + pre.len()].sort_unstable();
+        self.lists = lists;
+        self.n_pre = pre.len() as u32;
+    }
+
+    /// The operators this one stands for.
+    fn stands_for(&self) -> &[u32] {
+        if self.members.is_empty() && self.me != NONE {
+            std::slice::from_ref(&self.me)
+        } else {
+            &self.members
+        }
+    }
+
+    /// Takes in the operators `other` stands for.
+    fn absorb(&mut self, other: &Op) {
+        if self.members.is_empty() && self.me != NONE {
+            self.members.push(self.me);
+        }
+        self.members.extend_from_slice(other.stands_for());
+    }
 }
 
 /// What FF needs to name helpful actions on a projected task: the operators each projected
@@ -81,18 +160,68 @@ impl Projection {
     }
 }
 
-/// What makes operators one after projecting an argument position: schema, remaining
-/// arguments, cost, the preconditions and effects not mentioning the projected object, and
-/// the shape of those that do (the projected object replaced by `NONE`).
-type GroupKey = (u32, Vec<u32>, u64, Vec<u32>, Vec<u32>, Shape);
-
 /// An operator left by [`RelaxedTask::without_predicates`]: preconditions, effects, cost and
 /// the operators it stands for.
 type Merged = (Vec<u32>, Vec<u32>, u64, Vec<u32>);
 
 /// Preconditions mentioning a projected object, as (predicate, arguments with the object
-/// replaced by `NONE`), sorted.
-type Shape = Vec<(u32, Vec<u32>)>;
+/// replaced by `NONE`) sorted, one after another: predicate, number of arguments, arguments.
+type Shape = Vec<u32>;
+
+/// Writes into `shape` the [`Shape`] of `op`'s preconditions that mention `p`
+/// (`entries` and `args` are scratch buffers).
+fn shape_of(
+    op: &Op,
+    p: u32,
+    fact_args: &[&[u32]],
+    fact_predicate: &[u32],
+    entries: &mut Vec<(u32, u32, u32)>,
+    args: &mut Vec<u32>,
+    shape: &mut Shape,
+) {
+    entries.clear();
+    args.clear();
+    for &f in op.pre() {
+        let of_f = fact_args.get(f as usize).copied().unwrap_or(&[]);
+        if of_f.contains(&p) {
+            let start = args.len() as u32;
+            args.extend(of_f.iter().map(|&a| if a == p { NONE } else { a }));
+            entries.push((fact_predicate[f as usize], start, of_f.len() as u32));
+        }
+    }
+    let slice = |&(_, start, len): &(u32, u32, u32)| &args[start as usize..(start + len) as usize];
+    entries.sort_unstable_by(|x, y| x.0.cmp(&y.0).then_with(|| slice(x).cmp(slice(y))));
+    shape.clear();
+    for e in entries.iter() {
+        shape.push(e.0);
+        shape.push(e.2);
+        shape.extend_from_slice(slice(e));
+    }
+}
+
+/// Whether operators `a` (projecting object `p` at position `k`) and `b` (object `q`, same
+/// position) agree in everything but that object and the preconditions mentioning it: schema,
+/// cost, other arguments, effects, other preconditions.
+fn same_but_for(a: &Op, p: u32, b: &Op, q: u32, k: usize, fact_args: &[&[u32]]) -> bool {
+    let mentions = |f: &u32, x: u32| {
+        fact_args
+            .get(*f as usize)
+            .is_some_and(|args| args.contains(&x))
+    };
+    a.action == b.action
+        && a.cost == b.cost
+        && a.n_args == b.n_args
+        && a.args()
+            .iter()
+            .zip(b.args())
+            .enumerate()
+            .all(|(j, (x, y))| j == k || x == y)
+        && a.add() == b.add()
+        && a.pre()
+            .iter()
+            .filter(|f| !mentions(f, p))
+            .eq(b.pre().iter().filter(|f| !mentions(f, q)))
+}
 
 impl RelaxedTask {
     /// This task with every parameter that no effect mentions projected (module comment);
@@ -284,71 +413,85 @@ impl RelaxedTask {
                         let op = &task.operators[i as usize];
                         let next = actions.len() as u32;
                         let id = *actions.entry(&*op.action).or_insert(next);
-                        (id, op.args().to_vec())
+                        (id, op.args())
                     }
-                    None => (NONE, Vec::new()),
+                    None => (NONE, &[][..]),
                 };
-                let mut pre = self.pre_of(o).to_vec();
-                let mut add = self.adds_of(o).to_vec();
-                pre.sort_unstable();
-                add.sort_unstable();
-                Op {
+                let (cost, original) = (self.ops[o].cost, self.ops[o].original);
+                Op::new(
                     action,
+                    cost,
+                    original,
+                    o as u32,
                     args,
-                    cost: self.ops[o].cost,
-                    pre,
-                    add,
-                    original: self.ops[o].original,
-                    members: vec![o as u32],
-                }
+                    self.pre_of(o),
+                    self.adds_of(o),
+                )
             })
             .collect();
-        let arity = ops.iter().map(|o| o.args.len()).max().unwrap_or(0);
+        let arity = ops.iter().map(|o| o.args().len()).max().unwrap_or(0);
         // Q facts, by the preconditions they stand for (`NONE` for the projected object) and the
         // objects they range over.
         let mut q_facts: FastMap<(Shape, Vec<u32>), u32> = FastMap::default();
         let mut q_reached_by: FastSet<(u32, u32)> = FastSet::default();
         let mut facts = self.facts;
         let mut q_ops: Vec<Op> = Vec::new();
+        // Reused buffers of an operator's shape: (predicate, start, length) over `shape_args`.
+        let mut entries: Vec<(u32, u32, u32)> = Vec::new();
+        let mut shape_args: Vec<u32> = Vec::new();
+        let mut shape: Shape = Vec::new();
+        let mut scratch: Vec<u32> = Vec::new();
         for k in 0..arity {
-            let mut groups: FastMap<GroupKey, usize> = FastMap::default();
+            // Groups by a hash of their key (schema, other arguments, cost, preconditions
+            // not mentioning the object, effects, shape), each checked against the group's
+            // first member: no key is built per operator (building them was most of the
+            // projection's time, in allocations).
+            let mut by_hash: FastMap<u64, Vec<usize>> = FastMap::default();
             // Per group: its Q shape and members (operator, projected object).
             let mut members: Vec<(Shape, Vec<(usize, u32)>)> = Vec::new();
             let mut group_of: Vec<usize> = vec![NONE as usize; ops.len()];
             for (i, op) in ops.iter().enumerate() {
-                let Some(&p) = op.args.get(k) else {
+                let Some(&p) = op.args().get(k) else {
                     continue;
                 };
                 let mentions = |f: &u32| fact_args.get(*f as usize).is_some_and(|a| a.contains(&p));
-                let elsewhere = op.args.iter().enumerate().any(|(j, &a)| j != k && a == p);
-                if p == NONE || op.action == NONE || elsewhere || op.add.iter().any(mentions) {
+                let elsewhere = op.args().iter().enumerate().any(|(j, &a)| j != k && a == p);
+                if p == NONE || op.action == NONE || elsewhere || op.add().iter().any(mentions) {
                     continue;
                 }
-                let mut shape: Shape = op
-                    .pre
-                    .iter()
-                    .filter(|f| mentions(f))
-                    .map(|&f| {
-                        let args = fact_args[f as usize]
-                            .iter()
-                            .map(|&a| if a == p { NONE } else { a })
-                            .collect();
-                        (fact_predicate[f as usize], args)
-                    })
-                    .collect();
-                shape.sort_unstable();
-                let mut args = op.args.clone();
-                args[k] = NONE;
-                let without_p = op.pre.iter().copied().filter(|f| !mentions(f)).collect();
-                let key: GroupKey = (op.action, args, op.cost, without_p, op.add.clone(), shape);
-                let g = match groups.get(&key) {
-                    Some(&g) => g,
-                    None => {
-                        members.push((key.5.clone(), Vec::new()));
-                        groups.insert(key, members.len() - 1);
-                        members.len() - 1
-                    }
-                };
+                shape_of(
+                    op,
+                    p,
+                    &fact_args,
+                    &fact_predicate,
+                    &mut entries,
+                    &mut shape_args,
+                    &mut shape,
+                );
+                let mut h = WordHasher::default();
+                h.write_u32(op.action);
+                for (j, &a) in op.args().iter().enumerate() {
+                    h.write_u32(if j == k { NONE } else { a });
+                }
+                h.write_u64(op.cost);
+                for &f in op.pre().iter().filter(|f| !mentions(f)) {
+                    h.write_u32(f);
+                }
+                h.write_u32(NONE);
+                op.add().iter().for_each(|&f| h.write_u32(f));
+                h.write_u32(NONE);
+                shape.iter().for_each(|&x| h.write_u32(x));
+                let same_hash = by_hash.entry(h.finish()).or_default();
+                let found = same_hash.iter().copied().find(|&g| {
+                    let (rep_shape, rep_members) = &members[g];
+                    let (r, rp) = rep_members[0];
+                    *rep_shape == shape && same_but_for(op, p, &ops[r], rp, k, &fact_args)
+                });
+                let g = found.unwrap_or_else(|| {
+                    members.push((shape.clone(), Vec::new()));
+                    same_hash.push(members.len() - 1);
+                    members.len() - 1
+                });
                 members[g].1.push((i, p));
                 group_of[i] = g;
             }
@@ -381,56 +524,66 @@ impl RelaxedTask {
             if !projected.contains(&true) {
                 continue;
             }
-            let mut next: Vec<Op> = Vec::with_capacity(ops.len());
+            // In place, then compacted: a fresh vector of 36,000 operators per position was
+            // megabytes of page faults.
             let mut emitted_at = vec![usize::MAX; members.len()];
-            for (i, mut op) in ops.into_iter().enumerate() {
+            let mut q_of_group = vec![NONE; members.len()];
+            let mut kept = vec![true; ops.len()];
+            for i in 0..ops.len() {
                 let g = group_of[i];
                 if g == NONE as usize || !projected[g] {
-                    next.push(op);
                     continue;
                 }
-                let p = op.args[k];
+                let p = ops[i].args()[k];
                 let mentions = |f: &u32| fact_args.get(*f as usize).is_some_and(|a| a.contains(&p));
                 let (shape, _) = &members[g];
                 let mut q = None;
                 if !shape.is_empty() {
-                    let id = *q_facts
-                        .entry((shape.clone(), objects[g].clone()))
-                        .or_insert_with(|| {
-                            facts += 1;
-                            (facts - 1) as u32
-                        });
+                    // Looked up once per group (its members share it).
+                    if q_of_group[g] == NONE {
+                        q_of_group[g] = *q_facts
+                            .entry((shape.clone(), objects[g].clone()))
+                            .or_insert_with(|| {
+                                facts += 1;
+                                (facts - 1) as u32
+                            });
+                    }
+                    let id = q_of_group[g];
                     if q_reached_by.insert((id, p)) {
-                        q_ops.push(Op {
-                            action: NONE,
-                            args: Vec::new(),
-                            cost: 0,
-                            pre: op.pre.iter().copied().filter(|f| mentions(f)).collect(),
-                            add: vec![id],
-                            original: None,
-                            members: Vec::new(),
-                        });
+                        scratch.clear();
+                        scratch.extend(ops[i].pre().iter().copied().filter(|f| mentions(f)));
+                        q_ops.push(Op::new(NONE, 0, None, NONE, &[], &scratch, &[id]));
                     }
                     q = Some(id);
                 }
                 // The group's first member becomes its projection; the others go, leaving it
                 // the operators they stood for.
                 if emitted_at[g] != usize::MAX {
-                    next[emitted_at[g]].members.extend_from_slice(&op.members);
+                    let (before, from_i) = ops.split_at_mut(i);
+                    before[emitted_at[g]].absorb(&from_i[0]);
+                    kept[i] = false;
                 } else {
-                    emitted_at[g] = next.len();
-                    op.pre.retain(|f| !mentions(f));
-                    op.pre.extend(q);
-                    if op.pre.is_empty() {
-                        op.pre.push(self.true_fact);
+                    emitted_at[g] = i;
+                    let op = &mut ops[i];
+                    scratch.clear();
+                    scratch.extend(op.pre().iter().copied().filter(|f| !mentions(f)));
+                    scratch.extend(q);
+                    if scratch.is_empty() {
+                        scratch.push(self.true_fact);
                     }
-                    op.pre.sort_unstable();
-                    op.args[k] = NONE;
+                    op.set_pre(&scratch);
+                    op.lists[k] = NONE;
                     op.original = None;
-                    next.push(op);
+                    if op.members.is_empty() {
+                        op.members.push(op.me);
+                    }
                 }
             }
-            ops = next;
+            let mut i = 0;
+            ops.retain(|_| {
+                i += 1;
+                kept[i - 1]
+            });
         }
         ops.extend(q_ops);
         let (mut pre, mut add) = (Rows::new(), Rows::new());
@@ -438,12 +591,12 @@ impl RelaxedTask {
         let mut relaxed_ops = Vec::with_capacity(ops.len());
         for op in ops {
             if op.original.is_none() {
-                members.extend(op.members);
+                members.extend(op.stands_for().iter().copied());
             }
             members.close();
-            pre.extend(op.pre);
+            pre.extend(op.pre().iter().copied());
             pre.close();
-            add.extend(op.add);
+            add.extend(op.add().iter().copied());
             add.close();
             relaxed_ops.push(RelaxedOp {
                 cost: op.cost,
