@@ -553,7 +553,7 @@ fn run_deferred(
     });
     // The root is evaluated first, as in the other searches (the initial estimate, and a
     // dead end found before anything is stored).
-    let e = h.evaluate(&states[0]);
+    let e = h.evaluate_node(&states[0], 0, None);
     stats.evaluated += 1;
     stats.initial_h = e.value;
     let Some(h0) = e.value else {
@@ -598,7 +598,8 @@ fn run_deferred(
             if limits.work.is_some_and(|w| h.work() >= w) {
                 return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
             }
-            let e = h.evaluate(&state);
+            let parent = (nodes[id].parent != u32::MAX).then(|| (nodes[id].parent, nodes[id].op));
+            let e = h.evaluate_node(&state, id as u32, parent);
             stats.evaluated += 1;
             evaluated[id] = true;
             let Some(hv) = e.value else {

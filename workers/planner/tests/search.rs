@@ -338,6 +338,48 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// Incremental LM-cut (each state starting from its parent's cuts that miss the
+    /// operator applied) never exceeds the optimal cost along random walks, each step from
+    /// the step before: it fails if the cuts containing the applied operator are kept.
+    #[test]
+    fn incremental_lmcut_stays_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>(), walk in proptest::collection::vec(0usize..64, 1..10)) {
+        use foresight_planner::heuristics::{lmcut::LmCut, Heuristic};
+        let ptext = random_problem(n, &balls, &targets, paint, false);
+        let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+        let p = parse_problem("p.pddl", &ptext).unwrap();
+        let mut task = GroundTask::new(&domain, &p).unwrap();
+        let init = task.initial_state(&p).unwrap();
+        let goal = task.goal(&p.goal).unwrap();
+        let mut lmcut = LmCut::new(RelaxedTask::new(&task, &goal));
+        let optimum = |s: &[u64]| match search(&task, &s.to_vec(), &goal, &astar(HeuristicKind::Hmax)).0 {
+            Outcome::Solved { cost, .. } => Some(cost),
+            _ => None,
+        };
+        let mut state = init.clone();
+        let first = lmcut.evaluate_node(&state, 0, None).value;
+        prop_assert!(first <= optimum(&state).or(first), "root");
+        for (k, &pick) in walk.iter().enumerate() {
+            let ops: Vec<u32> = (0..task.operators.len() as u32)
+                .filter(|&o| applicable(&task.operators[o as usize], &state))
+                .collect();
+            if ops.is_empty() {
+                break;
+            }
+            let o = ops[pick % ops.len()];
+            state = successor(&task.operators[o as usize], &state);
+            let h = lmcut.evaluate_node(&state, k as u32 + 1, Some((k as u32, o))).value;
+            let scratch = lmcut.evaluate(&state).value;
+            prop_assert_eq!(h.is_none(), scratch.is_none());
+            if let (Some(h), Some(c)) = (h, optimum(&state)) {
+                prop_assert!(h <= c, "step {}: incremental {} > optimum {}", k, h, c);
+            }
+        }
+    }
+}
+
 fn applicable(op: &foresight_planner::ground::Operator, s: &[u64]) -> bool {
     use foresight_planner::ground::test;
     op.pre_pos().iter().all(|&a| test(s, a)) && op.pre_neg().iter().all(|&a| !test(s, a))

@@ -4,7 +4,46 @@
 use super::relaxed::{Combine, Exploration, PreconditionChoice, RelaxedTask, INFINITE};
 use super::{Evaluation, Heuristic};
 use crate::ground::State;
+use crate::hash::FastMap;
 use crate::rows::Rows;
+use std::collections::VecDeque;
+
+/// How many operators the landmarks kept for recently evaluated states may hold in all
+/// (64 MiB): a best-first search evaluates most children within a few thousand evaluations of
+/// their parent, and one 31-location restaurant state's cuts hold about 6,000 operators.
+const RECENT_OPERATORS: usize = 1 << 24;
+
+/// Disjunctive action landmarks of a state with their costs, as LM-cut found them.
+#[derive(Debug, Clone, Default)]
+struct Cuts {
+    ops: Vec<u32>,
+    ends: Vec<u32>,
+    weights: Vec<u64>,
+}
+
+impl Cuts {
+    fn clear(&mut self) {
+        self.ops.clear();
+        self.ends.clear();
+        self.weights.clear();
+    }
+
+    fn push(&mut self, ops: impl Iterator<Item = u32>, weight: u64) {
+        self.ops.extend(ops);
+        self.ends.push(self.ops.len() as u32);
+        self.weights.push(weight);
+    }
+
+    fn len(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// Cut `k`'s operators and cost.
+    fn get(&self, k: usize) -> (&[u32], u64) {
+        let start = if k == 0 { 0 } else { self.ends[k - 1] as usize };
+        (&self.ops[start..self.ends[k] as usize], self.weights[k])
+    }
+}
 
 /// The LM-cut heuristic.
 pub struct LmCut {
@@ -27,6 +66,13 @@ pub struct LmCut {
     /// The operator of `task` standing for each grounded operator
     /// ([`RelaxedTask::image_of_grounded`]).
     image: Vec<u32>,
+    /// The landmarks of the last evaluation, and of recent ones by search node.
+    current: Cuts,
+    recent: FastMap<u32, Cuts>,
+    /// The nodes in `recent`, oldest first.
+    recent_order: VecDeque<u32>,
+    /// Operators in `recent`'s cuts.
+    recent_operators: usize,
 }
 
 impl LmCut {
@@ -52,15 +98,49 @@ impl LmCut {
             producers,
             last_h: 0,
             image,
+            current: Cuts::default(),
+            recent: FastMap::default(),
+            recent_order: VecDeque::new(),
+            recent_operators: 0,
         }
     }
 }
 
-impl Heuristic for LmCut {
-    fn evaluate(&mut self, state: &State) -> Evaluation {
+impl LmCut {
+    /// LM-cut of `state`, starting from the landmarks found for the state of search node
+    /// `parent.0` that do not contain the relaxed operator of grounded operator `parent.1`
+    /// (incremental LM-cut, Pommerening & Helmert 2012). They are landmarks of this state
+    /// too: a relaxed plan from here, after the operator, is one from the parent. So their
+    /// costs come off first and count in the estimate, and the cuts found after them
+    /// complete a cost partitioning; most of the parent's cuts are still there and need
+    /// not be found again. `node` files this evaluation's landmarks for its own children.
+    fn compute(
+        &mut self,
+        state: &State,
+        node: Option<u32>,
+        parent: Option<(u32, u32)>,
+    ) -> Evaluation {
         self.costs.copy_from_slice(&self.base_costs);
         self.last_h = 0;
         let mut h = 0u64;
+        self.current.clear();
+        let inherited = parent.and_then(|(p, op)| {
+            let image = self.image.get(op as usize).copied().unwrap_or(u32::MAX);
+            self.recent.get(&p).map(|cuts| (cuts, image))
+        });
+        if let Some((cuts, image)) = inherited {
+            for k in 0..cuts.len() {
+                let (ops, weight) = cuts.get(k);
+                if ops.contains(&image) {
+                    continue;
+                }
+                for &o in ops {
+                    self.costs[o as usize] -= weight;
+                }
+                h += weight;
+                self.current.push(ops.iter().copied(), weight);
+            }
+        }
         let goal = self.task.goal_fact as usize;
         // A complete exploration: every relaxed-reachable operator must be in the
         // justification graph, or a cut could miss one and stop being a landmark.
@@ -156,6 +236,7 @@ impl Heuristic for LmCut {
             for &o in &cut {
                 self.costs[o] -= m;
             }
+            self.current.push(cut.iter().map(|&o| o as u32), m);
             // hmax after the discount, updated from the cut operators only.
             g = self
                 .exploration
@@ -164,10 +245,44 @@ impl Heuristic for LmCut {
         self.stack = stack;
         self.cut = cut;
         self.last_h = h;
+        if let Some(id) = node {
+            // The oldest go first; the last one evicted lends its buffers.
+            let mut kept = Cuts::default();
+            while self.recent_operators + self.current.ops.len() > RECENT_OPERATORS {
+                let Some(oldest) = self.recent_order.pop_front() else {
+                    break;
+                };
+                if let Some(old) = self.recent.remove(&oldest) {
+                    self.recent_operators -= old.ops.len();
+                    kept = old;
+                }
+            }
+            std::mem::swap(&mut kept, &mut self.current);
+            self.recent_operators += kept.ops.len();
+            if let Some(replaced) = self.recent.insert(id, kept) {
+                self.recent_operators -= replaced.ops.len();
+            } else {
+                self.recent_order.push_back(id);
+            }
+        }
         Evaluation {
             value: Some(h),
             preferred: Vec::new(),
         }
+    }
+}
+
+impl Heuristic for LmCut {
+    fn evaluate(&mut self, state: &State) -> Evaluation {
+        self.compute(state, None, None)
+    }
+    fn evaluate_node(
+        &mut self,
+        state: &State,
+        node: u32,
+        parent: Option<(u32, u32)>,
+    ) -> Evaluation {
+        self.compute(state, Some(node), parent)
     }
     fn admissible(&self) -> bool {
         true

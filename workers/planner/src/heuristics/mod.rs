@@ -31,6 +31,19 @@ pub trait Heuristic {
         let _ = op;
         h.saturating_sub(cost)
     }
+    /// Evaluates the state of search node `node`, reached from node `parent` by grounded
+    /// operator `op` (`None` for the root). A heuristic may reuse what it found for the
+    /// parent (LM-cut starts from the parent's landmarks that `op` does not touch); the
+    /// default evaluates from scratch.
+    fn evaluate_node(
+        &mut self,
+        state: &State,
+        node: u32,
+        parent: Option<(u32, u32)>,
+    ) -> Evaluation {
+        let _ = (node, parent);
+        self.evaluate(state)
+    }
     /// Work done so far in deterministic units (operator visits), where the heuristic counts
     /// it; 0 otherwise.
     fn work(&self) -> u64 {
