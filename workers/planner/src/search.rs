@@ -363,7 +363,7 @@ fn run(
     let mut open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
     let mut preferred_open: BinaryHeap<Reverse<(u64, u64, u64, u32)>> = BinaryHeap::new();
     let mut counter = 0u64;
-    let e = h.evaluate(&init);
+    let e = h.evaluate_node(&init, 0, None);
     stats.evaluated += 1;
     stats.initial_h = e.value;
     let Some(h0) = e.value else {
@@ -462,7 +462,8 @@ fn run(
             if limits.work.is_some_and(|w| h.work() >= w) {
                 return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
             }
-            let e = h.evaluate(&next);
+            // Node ids are state ids: the next one, if it is not a dead end.
+            let e = h.evaluate_node(&next, states.len() as u32, Some((id as u32, oi)));
             stats.evaluated += 1;
             let Some(hv) = e.value else { continue };
             let nid = states.len() as u32;
