@@ -292,17 +292,9 @@ proptest! {
     /// optimal plan, given the estimate or the optimum (a bound the search may know).
     #[test]
     fn lmcut_successor_bounds_are_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>()) {
-        let ptext = random_problem(n, &balls, &targets, paint, false);
-        let domain = parse_domain("d.pddl", DOMAIN).unwrap();
-        let p = parse_problem("p.pddl", &ptext).unwrap();
-        let mut task = GroundTask::new(&domain, &p).unwrap();
-        let init = task.initial_state(&p).unwrap();
-        let goal = task.goal(&p.goal).unwrap();
+        let (task, init, goal) = grounded(&random_problem(n, &balls, &targets, paint, false));
         let all: Vec<u32> = (0..task.operators.len() as u32).collect();
-        let optimum = |s: &Vec<u64>| match search(&task, s, &goal, &astar(HeuristicKind::Hmax)).0 {
-            Outcome::Solved { cost, .. } => Some(cost),
-            _ => None,
-        };
+        let optimum = |s: &Vec<u64>| optimum(&task, s, &goal);
         let Outcome::Solved { plan, .. } = search(&task, &init, &goal, &astar(HeuristicKind::Lmcut)).0 else {
             panic!("solvable by construction");
         };
@@ -347,17 +339,9 @@ proptest! {
     #[test]
     fn incremental_lmcut_stays_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), paint in any::<bool>(), walk in proptest::collection::vec(0usize..64, 1..10)) {
         use foresight_planner::heuristics::{lmcut::LmCut, Heuristic};
-        let ptext = random_problem(n, &balls, &targets, paint, false);
-        let domain = parse_domain("d.pddl", DOMAIN).unwrap();
-        let p = parse_problem("p.pddl", &ptext).unwrap();
-        let mut task = GroundTask::new(&domain, &p).unwrap();
-        let init = task.initial_state(&p).unwrap();
-        let goal = task.goal(&p.goal).unwrap();
+        let (task, init, goal) = grounded(&random_problem(n, &balls, &targets, paint, false));
         let mut lmcut = LmCut::new(RelaxedTask::new(&task, &goal));
-        let optimum = |s: &[u64]| match search(&task, &s.to_vec(), &goal, &astar(HeuristicKind::Hmax)).0 {
-            Outcome::Solved { cost, .. } => Some(cost),
-            _ => None,
-        };
+        let optimum = |s: &[u64]| optimum(&task, s, &goal);
         let mut state = init.clone();
         let first = lmcut.evaluate_node(&state, 0, None).value;
         prop_assert!(first <= optimum(&state).or(first), "root");
@@ -377,6 +361,28 @@ proptest! {
                 prop_assert!(h <= c, "step {}: incremental {} > optimum {}", k, h, c);
             }
         }
+    }
+}
+
+/// A problem of the test domain grounded: the task, its initial state and its goal.
+fn grounded(ptext: &str) -> (GroundTask, Vec<u64>, foresight_planner::ground::GoalSpec) {
+    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
+    let p = parse_problem("p.pddl", ptext).unwrap();
+    let mut task = GroundTask::new(&domain, &p).unwrap();
+    let init = task.initial_state(&p).unwrap();
+    let goal = task.goal(&p.goal).unwrap();
+    (task, init, goal)
+}
+
+/// The optimal cost from `s` (A* with hmax), `None` when no plan is found.
+fn optimum(
+    task: &GroundTask,
+    s: &[u64],
+    goal: &foresight_planner::ground::GoalSpec,
+) -> Option<u64> {
+    match search(task, &s.to_vec(), goal, &astar(HeuristicKind::Hmax)).0 {
+        Outcome::Solved { cost, .. } => Some(cost),
+        _ => None,
     }
 }
 

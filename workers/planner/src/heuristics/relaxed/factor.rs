@@ -574,9 +574,6 @@ impl RelaxedTask {
                     op.set_pre(&scratch);
                     op.lists[k] = NONE;
                     op.original = None;
-                    if op.members.is_empty() {
-                        op.members.push(op.me);
-                    }
                 }
             }
             let mut i = 0;
