@@ -305,11 +305,17 @@ pub enum SearchArg {
 /// Heuristics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum HeuristicArg {
-    /// With A*: hmax for the first 1,000 expansions, then LM-cut (both admissible, so the
-    /// plan is optimal); with gbfs/wastar: FF with preferred operators.
+    /// With A*: hmax for the first 1,000 expansions, then LM-cut under state-equation
+    /// weights (both admissible, so the plan is optimal); with gbfs/wastar: FF with
+    /// preferred operators.
     Auto,
     /// Landmark cut (admissible).
     Lmcut,
+    /// LM-cut under state-equation weights (admissible; the LP once, at the initial state).
+    LmcutSeq,
+    /// Operator counting: an LP per state over LM-cut's landmarks and the state equation
+    /// (admissible, at least LM-cut, 5-40x dearer per state).
+    Opcount,
     /// hmax (admissible).
     Hmax,
     /// FF relaxed plans (inadmissible, helpful actions).

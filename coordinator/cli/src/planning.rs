@@ -74,6 +74,8 @@ pub fn plan(a: PlanArgs) -> Outcome {
         },
         heuristic: match a.heuristic {
             HeuristicArg::Lmcut => HeuristicKind::Lmcut,
+            HeuristicArg::Opcount => HeuristicKind::Opcount,
+            HeuristicArg::LmcutSeq => HeuristicKind::LmcutSeq,
             // Auto: the optimal portfolio for A* (below), FF for the others.
             HeuristicArg::Auto if a.search == SearchArg::Astar => HeuristicKind::Lmcut,
             HeuristicArg::Auto => HeuristicKind::Ff,
@@ -99,7 +101,11 @@ pub fn plan(a: PlanArgs) -> Outcome {
     let optimal = a.search == SearchArg::Astar
         && matches!(
             a.heuristic,
-            HeuristicArg::Lmcut | HeuristicArg::Hmax | HeuristicArg::Auto
+            HeuristicArg::Lmcut
+                | HeuristicArg::LmcutSeq
+                | HeuristicArg::Opcount
+                | HeuristicArg::Hmax
+                | HeuristicArg::Auto
         );
     let stats_json = serde_json::json!({
         "expanded": stats.expanded, "generated": stats.generated, "evaluated": stats.evaluated,

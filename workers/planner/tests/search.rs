@@ -244,6 +244,17 @@ proptest! {
         prop_assert_eq!(c, cost(&solve_portfolio(&p)));
         prop_assert!(h_max.unwrap() <= h_lm.unwrap());
         prop_assert!(h_lm.unwrap() <= c, "lmcut {} > optimum {}", h_lm.unwrap(), c);
+        // The state-equation heuristics: the same optimum; operator counting is at least
+        // LM-cut (its landmarks are among the LP's constraints).
+        for h in [HeuristicKind::Opcount, HeuristicKind::LmcutSeq] {
+            for lazy in [false, true] {
+                let (o, h0) = solve(&p, &SearchConfig { lazy, ..astar(h) });
+                prop_assert_eq!(c, cost(&o), "{:?}", h);
+                prop_assert!(h0.unwrap() <= c, "{:?}: {} > optimum {}", h, h0.unwrap(), c);
+            }
+        }
+        let (_, h_oc) = solve(&p, &astar(HeuristicKind::Opcount));
+        prop_assert!(h_oc.unwrap() >= h_lm.unwrap());
     }
 
     /// Lazy weighted A* and lazy greedy search (FF with preferred operators, and h_add without)
@@ -299,7 +310,7 @@ proptest! {
             panic!("solvable by construction");
         };
         let mut lmcut = HeuristicKind::Lmcut
-            .build_projecting(RelaxedTask::with_operators(&task, &goal, &all), &task);
+            .build_projecting(RelaxedTask::with_operators(&task, &goal, &all), &task, &goal);
         let mut state = init.clone();
         let mut tighter = 0;
         for step in std::iter::once(None).chain(plan.iter().map(Some)) {
@@ -362,6 +373,90 @@ proptest! {
             }
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// The state-equation heuristics never exceed the optimal cost along random walks (each
+    /// step evaluated from the one before, as a search does), nor does LM-cut-under-weights'
+    /// bound on each successor; with conjunctive goals, goals that negate atoms, and goals
+    /// of several clauses. The weights come from the walk's first state, so the later states
+    /// check that they stay admissible where they no longer fit.
+    #[test]
+    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..3, walk in proptest::collection::vec(0usize..64, 1..10)) {
+        use foresight_planner::heuristics::opcount::{OperatorCounting, StateEquationLmCut};
+        use foresight_planner::heuristics::Heuristic;
+        let placed: Vec<usize> = balls.iter().map(|b| b % n).collect();
+        let ptext = match shape {
+            0 => random_problem(n, &balls, &targets, true, false),
+            // Clear the last place, hand free.
+            1 => problem(n, &placed, &format!("(and (free) (forall (?b - ball) (not (at ?b p{}))))", n - 1)),
+            // Some ball at the target, or b0 painted.
+            _ => problem(n, &placed, &format!("(and (free) (or (exists (?b - ball) (at ?b p{})) (painted b0)))", targets[0] % n)),
+        };
+        let (task, init, goal) = grounded(&ptext);
+        let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
+        let mut counting = OperatorCounting::new(relaxed.clone(), &task, &goal);
+        let mut weighted = StateEquationLmCut::new(relaxed, &task, &goal);
+        let optimum = |s: &[u64]| optimum(&task, s, &goal);
+        let mut state = init.clone();
+        let mut parent = None;
+        for k in 0..=walk.len() {
+            let here = optimum(&state);
+            let hc = counting.evaluate_node(&state, k as u32, parent).value;
+            let hw = weighted.evaluate_node(&state, k as u32, parent).value;
+            if let Some(c) = here {
+                prop_assert!(hc.is_some_and(|h| h <= c), "step {}: opcount {:?} > optimum {}", k, hc, c);
+                prop_assert!(hw.is_some_and(|h| h <= c), "step {}: lmcut-seq {:?} > optimum {}", k, hw, c);
+            }
+            let ops: Vec<u32> = (0..task.operators.len() as u32)
+                .filter(|&o| applicable(&task.operators[o as usize], &state))
+                .collect();
+            if let Some(hw) = hw {
+                for &o in &ops {
+                    let op = &task.operators[o as usize];
+                    let bound = weighted.successor_bound(o, op.cost, hw);
+                    if let Some(c) = optimum(&successor(op, &state)) {
+                        prop_assert!(bound <= c, "step {}: bound {} after {} > optimum {}", k, bound, op.action, c);
+                    }
+                }
+            }
+            if k == walk.len() || ops.is_empty() {
+                break;
+            }
+            let o = ops[walk[k] % ops.len()];
+            state = successor(&task.operators[o as usize], &state);
+            parent = Some((k as u32, o));
+        }
+    }
+}
+
+/// The state equation sees what the relaxation drops: a hand that must end free puts down
+/// every item it picks up. Clearing two balls off p1 (optimum 68): LM-cut 27 (a move and two
+/// picks), operator counting and LM-cut under weights add the two drops and more.
+#[test]
+fn state_equation_sees_the_hand() {
+    use foresight_planner::heuristics::opcount::{OperatorCounting, StateEquationLmCut};
+    use foresight_planner::heuristics::Heuristic;
+    let p = problem(2, &[1, 1], "(and (free) (not (at b0 p1)) (not (at b1 p1)))");
+    let (task, init, goal) = grounded(&p);
+    assert_eq!(optimum(&task, &init, &goal), Some(68));
+    let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
+    let lmcut = HeuristicKind::Lmcut
+        .build(relaxed.clone())
+        .evaluate(&init)
+        .value;
+    let counting = OperatorCounting::new(relaxed.clone(), &task, &goal)
+        .evaluate(&init)
+        .value;
+    let weighted = StateEquationLmCut::new(relaxed, &task, &goal)
+        .evaluate(&init)
+        .value;
+    println!("lmcut {lmcut:?} opcount {counting:?} lmcut-seq {weighted:?}");
+    assert_eq!(lmcut, Some(27));
+    assert!(counting.unwrap() >= 47, "{counting:?}");
+    assert!(weighted.unwrap() >= 47, "{weighted:?}");
 }
 
 /// A problem of the test domain grounded: the task, its initial state and its goal.

@@ -15,7 +15,7 @@ const RECENT_OPERATORS: usize = 1 << 24;
 
 /// Disjunctive action landmarks of a state with their costs, as LM-cut found them.
 #[derive(Debug, Clone, Default)]
-struct Cuts {
+pub(crate) struct Cuts {
     ops: Vec<u32>,
     ends: Vec<u32>,
     weights: Vec<u64>,
@@ -34,12 +34,12 @@ impl Cuts {
         self.weights.push(weight);
     }
 
-    fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.weights.len()
     }
 
     /// Cut `k`'s operators and cost.
-    fn get(&self, k: usize) -> (&[u32], u64) {
+    pub(crate) fn get(&self, k: usize) -> (&[u32], u64) {
         let start = if k == 0 { 0 } else { self.ends[k - 1] as usize };
         (&self.ops[start..self.ends[k] as usize], self.weights[k])
     }
@@ -107,6 +107,15 @@ impl LmCut {
 }
 
 impl LmCut {
+    /// The landmarks of the last evaluation: those filed for search node `node`, or of the
+    /// last evaluation without a node.
+    pub(crate) fn cuts_of(&self, node: Option<u32>) -> Option<&Cuts> {
+        match node {
+            Some(id) => self.recent.get(&id),
+            None => Some(&self.current),
+        }
+    }
+
     /// LM-cut of `state`, starting from the landmarks found for the state of search node
     /// `parent.0` that do not contain the relaxed operator of grounded operator `parent.1`
     /// (incremental LM-cut, Pommerening & Helmert 2012). They are landmarks of this state
@@ -114,7 +123,7 @@ impl LmCut {
     /// costs come off first and count in the estimate, and the cuts found after them
     /// complete a cost partitioning; most of the parent's cuts are still there and need
     /// not be found again. `node` files this evaluation's landmarks for its own children.
-    fn compute(
+    pub(crate) fn compute(
         &mut self,
         state: &State,
         node: Option<u32>,

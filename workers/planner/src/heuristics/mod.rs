@@ -4,9 +4,10 @@
 pub mod ff;
 pub mod hmax;
 pub mod lmcut;
+pub mod opcount;
 pub mod relaxed;
 
-use crate::ground::{GroundTask, State};
+use crate::ground::{GoalSpec, GroundTask, State};
 
 /// A heuristic's verdict on a state.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -62,10 +63,17 @@ pub enum HeuristicKind {
     Ff,
     /// Landmark cut (admissible).
     Lmcut,
+    /// Operator counting over LM-cut's landmarks and the state equation (admissible, at
+    /// least LM-cut; an LP per state).
+    Opcount,
+    /// LM-cut under state-equation weights from the first state's LP (admissible; one
+    /// LM-cut per state).
+    LmcutSeq,
 }
 
 impl HeuristicKind {
-    /// Builds the heuristic for a relaxed task.
+    /// Builds the heuristic for a relaxed task (the state-equation heuristics need the
+    /// grounded task, [`HeuristicKind::build_projecting`]: here they are LM-cut).
     pub fn build(self, task: relaxed::RelaxedTask) -> Box<dyn Heuristic> {
         self.build_for(task, None)
     }
@@ -75,12 +83,29 @@ impl HeuristicKind {
     /// LM-cut, far fewer operators where operators have parameters no effect mentions):
     /// LM-cut from the start (it only runs in searches that take a while), the others once a
     /// search has lasted long enough to pay for it.
-    pub fn build_projecting(
+    pub fn build_projecting<'g>(
         self,
         task: relaxed::RelaxedTask,
-        ground: &GroundTask,
-    ) -> Box<dyn Heuristic + '_> {
-        self.build_for(task, Some(ground))
+        ground: &'g GroundTask,
+        goal: &GoalSpec,
+    ) -> Box<dyn Heuristic + 'g> {
+        match self {
+            HeuristicKind::Opcount => Box::new(opcount::OperatorCounting::new(
+                task.factored(ground),
+                ground,
+                goal,
+            )),
+            // Too large for the LP: what it would come to, plain LM-cut.
+            HeuristicKind::LmcutSeq if task.ops.len() > opcount::MAX_OPERATORS_FOR_WEIGHTS => {
+                Box::new(lmcut::LmCut::new(task.factored(ground)))
+            }
+            HeuristicKind::LmcutSeq => Box::new(opcount::StateEquationLmCut::new(
+                task.factored(ground),
+                ground,
+                goal,
+            )),
+            _ => self.build_for(task, Some(ground)),
+        }
     }
 
     fn build_for(
@@ -93,14 +118,18 @@ impl HeuristicKind {
                 HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task).projecting(g)),
                 HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task).projecting(g)),
                 HeuristicKind::Ff => Box::new(ff::Ff::new(task).projecting(g)),
-                HeuristicKind::Lmcut => Box::new(lmcut::LmCut::new(task.factored(g))),
+                HeuristicKind::Lmcut | HeuristicKind::Opcount | HeuristicKind::LmcutSeq => {
+                    Box::new(lmcut::LmCut::new(task.factored(g)))
+                }
             };
         }
         match self {
             HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task)),
             HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task)),
             HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
-            HeuristicKind::Lmcut => Box::new(lmcut::LmCut::new(task)),
+            HeuristicKind::Lmcut | HeuristicKind::Opcount | HeuristicKind::LmcutSeq => {
+                Box::new(lmcut::LmCut::new(task))
+            }
         }
     }
 }
