@@ -507,17 +507,17 @@ impl<'g> StateEquationLmCut<'g> {
     }
 
     /// The weights from the first state evaluated, and LM-cut at the reduced costs.
+    /// The weights from the first state evaluated, and LM-cut at the reduced costs; or no
+    /// weights (plain LM-cut) where the weighted estimate of that state is no higher than
+    /// plain LM-cut's (the large restaurants' serve-coffee: 779 against 781).
     fn prepare(&mut self, state: &State) {
         let task = self
             .task
             .take()
             .expect("the task until the first evaluation");
         let mut plain = LmCut::new(task.clone());
-        if plain
-            .compute(state, None, None)
-            .value
-            .is_some_and(|h| h > 0)
-        {
+        let plain_value = plain.compute(state, None, None).value;
+        if plain_value.is_some_and(|h| h > 0) {
             if let Some(cuts) = plain.cuts_of(None) {
                 let cuts = cuts.clone();
                 self.solve_weights(state, &cuts);
@@ -532,8 +532,34 @@ impl<'g> StateEquationLmCut<'g> {
             }
             self.clause_potential = sums.into_iter().fold(f64::INFINITY, f64::min);
         }
+        if self.weights.iter().any(|&w| w != 0.0) {
+            let mut weighted = LmCut::new(self.reduced_task(task.clone()));
+            let reduced = weighted.compute(state, None, None).value;
+            let better = match (reduced, plain_value) {
+                (Some(r), Some(p)) => whole(r as f64 + self.potential(state)) > p,
+                _ => false,
+            };
+            if better {
+                self.index_effects();
+                self.lmcut = Some(weighted);
+                return;
+            }
+            self.weights.fill(0.0);
+            self.clause_potential = 0.0;
+        }
         self.index_effects();
-        self.lmcut = Some(LmCut::new(self.reduced_task(task)));
+        self.lmcut = Some(plain);
+    }
+
+    /// The weighted right-hand sides in `state`, with the clause picked.
+    fn potential(&self, state: &State) -> f64 {
+        let mut potential = self.clause_potential;
+        for (r, &w) in self.weights.iter().enumerate() {
+            if w != 0.0 {
+                potential += w * self.eq.rhs(r, state) as f64;
+            }
+        }
+        potential
     }
 
     fn compute(
@@ -550,12 +576,7 @@ impl<'g> StateEquationLmCut<'g> {
         let Some(reduced) = evaluation.value else {
             return evaluation;
         };
-        let mut potential = self.clause_potential;
-        for (r, &w) in self.weights.iter().enumerate() {
-            if w != 0.0 {
-                potential += w * self.eq.rhs(r, state) as f64;
-            }
-        }
+        let potential = self.potential(state);
         self.last_state.clone_from(state);
         self.last_potential = potential;
         Evaluation {
