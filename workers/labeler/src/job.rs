@@ -78,7 +78,8 @@ pub struct PlannerSettings {
     #[serde(default = "default_search")]
     pub search: String,
     /// `ff` (default; with preferred operators outside A*), `auto` (A*: the provably optimal
-    /// hmax→LM-cut portfolio; others: FF), `lmcut`, `hmax`, `add`.
+    /// portfolio, hmax then LM-cut under state-equation weights; others: FF), `lmcut`,
+    /// `lmcut-seq`, `opcount`, `hmax`, `add`.
     #[serde(default = "default_heuristic")]
     pub heuristic: String,
     /// Weight of weighted A*.
@@ -151,10 +152,10 @@ impl PlannerSettings {
         }
         if !matches!(
             self.heuristic.as_str(),
-            "auto" | "lmcut" | "hmax" | "ff" | "add"
+            "auto" | "lmcut" | "lmcut-seq" | "opcount" | "hmax" | "ff" | "add"
         ) {
             return Err(format!(
-                "planner.heuristic = {:?}: expected auto, lmcut, hmax, ff or add",
+                "planner.heuristic = {:?}: expected auto, lmcut, lmcut-seq, opcount, hmax, ff or add",
                 self.heuristic
             ));
         }
@@ -172,7 +173,11 @@ impl PlannerSettings {
 
     /// Whether these settings give optimal costs (the labels of reference.md).
     pub fn optimal(&self) -> bool {
-        self.search == "astar" && matches!(self.heuristic.as_str(), "auto" | "lmcut" | "hmax")
+        self.search == "astar"
+            && matches!(
+                self.heuristic.as_str(),
+                "auto" | "lmcut" | "lmcut-seq" | "opcount" | "hmax"
+            )
     }
 }
 

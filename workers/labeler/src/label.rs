@@ -29,6 +29,8 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         "hmax" => HeuristicKind::Hmax,
         "ff" => HeuristicKind::Ff,
         "add" => HeuristicKind::Hadd,
+        "lmcut-seq" => HeuristicKind::LmcutSeq,
+        "opcount" => HeuristicKind::Opcount,
         "auto" if kind != SearchKind::Astar => HeuristicKind::Ff,
         _ => HeuristicKind::Lmcut,
     };
