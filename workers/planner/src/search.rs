@@ -945,9 +945,9 @@ pub const PORTFOLIO_HMAX_WORK: u64 = 1_000_000_000;
 /// enough when the relaxation is nearly exact, e.g. single placements in large homes) for
 /// [`PORTFOLIO_HMAX_EXPANSIONS`] expansions or [`PORTFOLIO_HMAX_WORK`] units of heuristic
 /// work, then A* + LM-cut under state-equation weights for the rest
-/// ([`crate::heuristics::opcount::StateEquationLmCut`]: 2.8x less search time than plain
-/// LM-cut over the corpus's search-heavy problems), both with deferred evaluation (`lazy`: a state is
-/// evaluated only when its parent's bound brings it to the front of the queue, and LM-cut's
+/// ([`crate::heuristics::opcount::StateEquationLmCut`]: 2.1x less search time than plain
+/// LM-cut on the corpus's five search-heavy solved problems), both with deferred evaluation
+/// (`lazy`: a state is evaluated only when its parent's bound brings it to the front of the queue, and LM-cut's
 /// bound for a successor keeps the cuts that miss its operator: 15-27% fewer evaluations on
 /// the hard corpus problems). Both are optimal, so the plan is; an Unsolvable from
 /// either is final. The switch does not depend on time, so the plan found is the same on any
