@@ -947,9 +947,9 @@ pub const PORTFOLIO_HMAX_WORK: u64 = 1_000_000_000;
 /// work, then A* + LM-cut under state-equation weights for the rest
 /// ([`crate::heuristics::opcount::StateEquationLmCut`]: 2.1x less search time than plain
 /// LM-cut on the corpus's five search-heavy solved problems), both with deferred evaluation
-/// (`lazy`: a state is evaluated only when its parent's bound brings it to the front of the queue, and LM-cut's
-/// bound for a successor keeps the cuts that miss its operator: 15-27% fewer evaluations on
-/// the hard corpus problems). Both are optimal, so the plan is; an Unsolvable from
+/// (`lazy`: a state is evaluated only when its parent's bound brings it to the front of the
+/// queue, and LM-cut's bound for a successor keeps the cuts that miss its operator: 15-27%
+/// fewer evaluations on the hard corpus problems). Both are optimal, so the plan is; an Unsolvable from
 /// either is final. The switch does not depend on time, so the plan found is the same on any
 /// machine (unless the overall time limit ends the search).
 pub fn optimal_portfolio(
