@@ -74,6 +74,24 @@ fn export_plan_validate_round_trip() {
             serde_json::from_str(&ok(["plan", &s(&d), &s(&p), "--json"])).unwrap();
         assert_eq!(optimal["optimal"], true);
         assert_eq!(optimal["cost"].as_u64().unwrap(), cost);
+        // The state-equation heuristics are admissible: the same optimum, plans that validate.
+        for heuristic in ["lmcut-seq", "opcount"] {
+            let out = dir.path().join(format!("{kind}-{heuristic}.plan"));
+            let j: serde_json::Value = serde_json::from_str(&ok([
+                "plan",
+                &s(&d),
+                &s(&p),
+                "--heuristic",
+                heuristic,
+                "--plan-out",
+                &s(&out),
+                "--json",
+            ]))
+            .unwrap();
+            assert_eq!(j["optimal"], true, "{kind} {heuristic}");
+            assert_eq!(j["cost"].as_u64().unwrap(), cost, "{kind} {heuristic}");
+            assert!(ok(["validate", &s(&d), &s(&p), &s(&out)]).contains(&format!("cost {cost}")));
+        }
         // Grounding and the shared operator index are timed apart from the search.
         for key in ["parse_ms", "ground_ms", "index_ms", "search_ms"] {
             assert!(optimal["stats"][key].as_f64().unwrap() >= 0.0, "{key}");

@@ -82,7 +82,8 @@ impl HeuristicKind {
     /// ([`relaxed::RelaxedTask::factored`]: the same hmax, hadd and FF values, an admissible
     /// LM-cut, far fewer operators where operators have parameters no effect mentions):
     /// LM-cut from the start (it only runs in searches that take a while), the others once a
-    /// search has lasted long enough to pay for it.
+    /// search has lasted long enough to pay for it. The state-equation heuristics also read
+    /// `ground`'s deletes and `goal`.
     pub fn build_projecting<'g>(
         self,
         task: relaxed::RelaxedTask,
