@@ -476,7 +476,8 @@ impl<'g> StateEquationLmCut<'g> {
         task
     }
 
-    /// Files the weighted rows each grounded operator may change (for successor bounds).
+    /// Files the weighted rows each grounded operator may change (for successor bounds; only
+    /// once some weight is not zero).
     fn index_effects(&mut self) {
         let mut row_of: FastMap<(u32, bool), u32> = FastMap::default();
         for (r, row) in self.eq.rows.iter().enumerate() {
@@ -485,28 +486,25 @@ impl<'g> StateEquationLmCut<'g> {
             }
         }
         let mut effects = Rows::new();
-        if !row_of.is_empty() {
-            for op in &self.ground.operators {
-                let mut file = |atom: u32, complement: bool, true_after: bool| {
-                    if let Some(&r) = row_of.get(&(atom, complement)) {
-                        effects.push(2 * r + true_after as u32);
-                    }
-                };
-                for &a in op.add() {
-                    file(a, false, true);
-                    file(a, true, false);
+        for op in &self.ground.operators {
+            let mut file = |atom: u32, complement: bool, true_after: bool| {
+                if let Some(&r) = row_of.get(&(atom, complement)) {
+                    effects.push(2 * r + true_after as u32);
                 }
-                for &d in op.del().iter().filter(|d| !op.add().contains(d)) {
-                    file(d, false, false);
-                    file(d, true, true);
-                }
-                effects.close();
+            };
+            for &a in op.add() {
+                file(a, false, true);
+                file(a, true, false);
             }
+            for &d in op.del().iter().filter(|d| !op.add().contains(d)) {
+                file(d, false, false);
+                file(d, true, true);
+            }
+            effects.close();
         }
         self.effects = effects;
     }
 
-    /// The weights from the first state evaluated, and LM-cut at the reduced costs.
     /// The weights from the first state evaluated, and LM-cut at the reduced costs; or no
     /// weights (plain LM-cut) where the weighted estimate of that state is no higher than
     /// plain LM-cut's (the large restaurants' serve-coffee: 779 against 781).
@@ -547,7 +545,7 @@ impl<'g> StateEquationLmCut<'g> {
             self.weights.fill(0.0);
             self.clause_potential = 0.0;
         }
-        self.index_effects();
+        // No weights: no effects to file, and the successor bound is plain LM-cut's.
         self.lmcut = Some(plain);
     }
 
