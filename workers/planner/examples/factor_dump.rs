@@ -2,21 +2,15 @@
 //! (`heuristics::relaxed::factor`): operator counts, build times, and hmax and LM-cut at the
 //! initial state with and without it (and the operators left without homes' load
 //! counters): `cargo run --example factor_dump DOMAIN PROBLEM`.
-use foresight_planner::ground::GroundTask;
+mod common;
+
 use foresight_planner::heuristics::relaxed::RelaxedTask;
 use foresight_planner::heuristics::HeuristicKind;
-use foresight_planner::pddl::{parse_domain, parse_problem};
 use foresight_planner::prune::relevant_operators;
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let read = |p: &str| std::fs::read_to_string(p).expect("readable file");
-    let domain = parse_domain(&args[1], &read(&args[1])).expect("a domain");
-    let problem = parse_problem(&args[2], &read(&args[2])).expect("a problem");
-    let mut task = GroundTask::new(&domain, &problem).expect("groundable");
-    let init = task.initial_state(&problem).expect("an initial state");
-    let goal = task.goal(&problem.goal).expect("a goal");
+    let (task, init, goal) = common::grounded_from_args();
     let kept = relevant_operators(&task, &init, &goal).kept;
     let t = Instant::now();
     let relaxed = RelaxedTask::with_operators(&task, &goal, &kept);

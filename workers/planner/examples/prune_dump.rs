@@ -1,17 +1,11 @@
 //! Prints which objects irrelevant-object pruning removes for a PDDL problem:
 //! `cargo run --example prune_dump DOMAIN PROBLEM`.
-use foresight_planner::ground::GroundTask;
-use foresight_planner::pddl::{parse_domain, parse_problem};
+mod common;
+
 use foresight_planner::prune::relevant_operators;
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let read = |p: &str| std::fs::read_to_string(p).expect("readable file");
-    let domain = parse_domain(&args[1], &read(&args[1])).expect("a domain");
-    let problem = parse_problem(&args[2], &read(&args[2])).expect("a problem");
-    let mut task = GroundTask::new(&domain, &problem).expect("groundable");
-    let init = task.initial_state(&problem).expect("an initial state");
-    let goal = task.goal(&problem.goal).expect("a goal");
+    let (task, init, goal) = common::grounded_from_args();
     let t = std::time::Instant::now();
     let p = relevant_operators(&task, &init, &goal);
     println!("pruning took {:?}", t.elapsed());
