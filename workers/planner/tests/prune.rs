@@ -1,6 +1,8 @@
 //! Irrelevant-object pruning: it removes the objects no plan needs, keeps those a plan may
 //! need (an item in hand, a brush the goal's painting uses), and never changes an optimal cost
 //! or solvability (random problems, A* + LM-cut with and without pruning).
+mod common;
+
 use foresight_planner::ground::GroundTask;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::pddl::{parse_domain, parse_problem};
@@ -78,12 +80,7 @@ fn problem(c: &Case) -> String {
 }
 
 fn ground(ptext: &str) -> (GroundTask, Vec<u64>, foresight_planner::ground::GoalSpec) {
-    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
-    let p = parse_problem("p.pddl", ptext).unwrap();
-    let mut task = GroundTask::new(&domain, &p).unwrap();
-    let init = task.initial_state(&p).unwrap();
-    let goal = task.goal(&p.goal).unwrap();
-    (task, init, goal)
+    common::grounded_in(DOMAIN, ptext)
 }
 
 /// Optimal cost (A* + LM-cut), the plan validated against the PDDL; `None` if unsolvable.

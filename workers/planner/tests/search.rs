@@ -1,6 +1,8 @@
 //! Search and heuristics on small problems: every admissible configuration finds the same
 //! optimal cost, admissible estimates never exceed it, unsolvable problems are reported as
 //! such, limits give their own outcomes, and plans validate.
+mod common;
+
 use foresight_planner::ground::GroundTask;
 use foresight_planner::heuristics::relaxed::RelaxedTask;
 use foresight_planner::heuristics::HeuristicKind;
@@ -89,11 +91,7 @@ fn solve(ptext: &str, config: &SearchConfig) -> (Outcome, Option<u64>) {
 /// The optimal portfolio (hmax, then LM-cut) on a problem, with an expansion budget so small
 /// that LM-cut usually has to take over.
 fn solve_portfolio(ptext: &str) -> Outcome {
-    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
-    let p = parse_problem("p.pddl", ptext).unwrap();
-    let mut task = GroundTask::new(&domain, &p).unwrap();
-    let init = task.initial_state(&p).unwrap();
-    let goal = task.goal(&p.goal).unwrap();
+    let (task, init, goal) = grounded(ptext);
     let tight = SearchConfig {
         expansion_limit: Some(2),
         ..SearchConfig::default()
@@ -461,12 +459,7 @@ fn state_equation_sees_the_hand() {
 
 /// A problem of the test domain grounded: the task, its initial state and its goal.
 fn grounded(ptext: &str) -> (GroundTask, Vec<u64>, foresight_planner::ground::GoalSpec) {
-    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
-    let p = parse_problem("p.pddl", ptext).unwrap();
-    let mut task = GroundTask::new(&domain, &p).unwrap();
-    let init = task.initial_state(&p).unwrap();
-    let goal = task.goal(&p.goal).unwrap();
-    (task, init, goal)
+    common::grounded_in(DOMAIN, ptext)
 }
 
 /// The optimal cost from `s` (A* with hmax), `None` when no plan is found.
@@ -560,19 +553,11 @@ fn satisficing_search_leaves_ff_plateaus() {
 #[test]
 fn work_limits_are_deterministic() {
     use foresight_planner::search::{optimal_portfolio, search_with_work_limit};
-    let domain = parse_domain("d.pddl", DOMAIN).unwrap();
-    let p = parse_problem(
-        "p.pddl",
-        &problem(
-            5,
-            &[4, 3, 1],
-            "(and (at b0 p0) (at b1 p0) (at b2 p0) (free))",
-        ),
-    )
-    .unwrap();
-    let mut task = GroundTask::new(&domain, &p).unwrap();
-    let init = task.initial_state(&p).unwrap();
-    let goal = task.goal(&p.goal).unwrap();
+    let (task, init, goal) = grounded(&problem(
+        5,
+        &[4, 3, 1],
+        "(and (at b0 p0) (at b1 p0) (at b2 p0) (free))",
+    ));
     let hmax = astar(HeuristicKind::Hmax);
     let (full, full_stats) = search_with_work_limit(&task, &init, &goal, &hmax, None);
     assert!(matches!(full, Outcome::Solved { .. }));
@@ -704,11 +689,7 @@ fn leaving_counters_out_of_the_relaxation_keeps_a_star_optimal() {
         costs
     }
     let check = |domain_src: &str, problem: &str, counters: &[&str]| {
-        let domain = parse_domain("d.pddl", domain_src).unwrap();
-        let p = parse_problem("p.pddl", problem).unwrap();
-        let mut task = GroundTask::new(&domain, &p).unwrap();
-        let init = task.initial_state(&p).unwrap();
-        let goal = task.goal(&p.goal).unwrap();
+        let (task, init, goal) = common::grounded_in(domain_src, problem);
         let (ignores, spares) = task.counter_predicates(&goal);
         assert_eq!(ignores, counters);
         for (pos, neg) in &goal.clauses {
