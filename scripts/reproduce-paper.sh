@@ -7,7 +7,11 @@
 # written, default docs/RESULTS.md),
 # ENVS (evaluation environments, default 500), STATES (labelled states per domain,
 # default 10000), EPOCHS (20), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
-# ORACLE_ENVS (environments for the oracle row, default 20: it plans every task per candidate),
+# ORACLE_ENVS (environments for the oracle row, default 10: it plans every task of the
+# distribution from every candidate), ORACLE_SEQ_LEN (tasks per oracle sequence, default 10 in
+# restaurants, 5 in homes), ORACLE_SAMPLES (candidates sampled per oracle task, default 30),
+# the sizes of docs/RESULTS.md's oracle sections, about 15 minutes together; at the main
+# evaluation's 200 samples and full sequences 20 environments take hours,
 # COST_AWARE_FILTER (1: evaluate with `foresight eval --cost-aware-filter`, about half the
 # evaluation time at some of anticipation's gain, docs/RESULTS.md; default 0: reference.md's
 # filter).
@@ -19,7 +23,8 @@ epochs=${EPOCHS:-20}
 workers=${WORKERS:-2}
 samples=${SAMPLES:-200}
 prep_steps=${PREP_STEPS:-5000}
-oracle_envs=${ORACLE_ENVS:-20}
+oracle_envs=${ORACLE_ENVS:-10}
+oracle_samples=${ORACLE_SAMPLES:-30}
 filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
@@ -30,6 +35,11 @@ out=${OUT:-runs/paper}
 results=${RESULTS:-docs/RESULTS.md}
 mkdir -p "$out"
 started=$(date +%s)
+# Wall time of each phase, for the results file ("phase seconds" lines; a resumed run counts
+# only what it had left to do).
+phase_started=$started
+phase() { local now; now=$(date +%s); echo "$1 $(( now - phase_started ))" >> "$out/phases.txt"; phase_started=$now; }
+: > "$out/phases.txt"
 
 sweep() { # name, config lines...
   local name=$1; shift
@@ -67,6 +77,7 @@ for kind in home home-seq; do
     'lazy = true' \
     "${extra[@]}"
 done
+phase "data"
 mkdir -p "$out/procthor-test"
 for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-test/"; done
 
@@ -83,6 +94,7 @@ for domain in restaurant home; do
   best=$(python3 -c 'import json,sys; print(min(sys.argv[1:], key=lambda d: json.load(open(d + "/model.json"))["metrics"]["val_mae"]))' "$out/$domain-model-s0" "$out/$domain-model-s1")
   cp -r "$best" "$out/$domain-model"
 done
+phase "training"
 
 src_restaurant=(--layouts ../shared/data/restaurant/layouts.json)
 src_home=(--procthor "$out/procthor-test")
@@ -92,19 +104,27 @@ for domain in restaurant home; do
     --approaches myopic,anticipatory,prep-myopic,prep-anticipatory --samples "$samples" \
     --prep-steps "$prep_steps" --workers "$workers" "${!src}" "${filter[@]}" \
     --out "$out/$domain-eval" || [ $? -eq 40 ]
-  # The oracle row, with myopic and learned anticipatory on the same environments: the
-  # learned planner's share of the oracle's reduction.
+  phase "$domain evaluation"
+  # The oracle row, with myopic and learned anticipatory on the same environments, tasks and
+  # candidates: the learned planner's share of the oracle's reduction.
+  oracle_seq_len=${ORACLE_SEQ_LEN:-$([ $domain = restaurant ] && echo 10 || echo 5)}
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$oracle_envs" \
-    --approaches myopic,anticipatory,oracle-anticipatory --samples "$samples" --workers "$workers" \
+    --seq-len "$oracle_seq_len" --approaches myopic,anticipatory,oracle-anticipatory \
+    --samples "$oracle_samples" --workers "$workers" \
     "${!src}" "${filter[@]}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
+  phase "$domain oracle"
 done
 
 elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
+  echo
+  echo "| phase | wall time |"
+  echo "|---|---|"
+  awk '{ s = $NF; $NF = ""; sub(/ $/, ""); printf "| %s | %d s (%.2f h) |\n", $0, s, s / 3600 }' "$out/phases.txt"
   echo
   for domain in restaurant home; do
     sed 's/^# /## /' "$out/$domain-eval/summary.md"

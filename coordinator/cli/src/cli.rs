@@ -320,6 +320,10 @@ pub enum HeuristicArg {
     Hmax,
     /// FF relaxed plans (inadmissible, helpful actions).
     Ff,
+    /// FF topped up where its relaxed plan uses atoms up more often than the state and the
+    /// plan supply them: a jar emptied for coffee, one free hand for many picks
+    /// (inadmissible, helpful actions).
+    FfBalanced,
     /// hadd (inadmissible).
     Add,
 }

@@ -81,9 +81,13 @@ pub fn plan(a: PlanArgs) -> Outcome {
             HeuristicArg::Auto => HeuristicKind::Ff,
             HeuristicArg::Hmax => HeuristicKind::Hmax,
             HeuristicArg::Ff => HeuristicKind::Ff,
+            HeuristicArg::FfBalanced => HeuristicKind::FfBalanced,
             HeuristicArg::Add => HeuristicKind::Hadd,
         },
-        preferred_operators: matches!(a.heuristic, HeuristicArg::Ff | HeuristicArg::Auto),
+        preferred_operators: matches!(
+            a.heuristic,
+            HeuristicArg::Ff | HeuristicArg::FfBalanced | HeuristicArg::Auto
+        ),
         time_limit: a.timeout.map(Duration::from_secs_f64),
         expansion_limit: a.max_expansions,
         memory_limit: a.memory_limit_mb.map(|m| m * 1024 * 1024),

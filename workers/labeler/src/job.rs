@@ -152,10 +152,11 @@ impl PlannerSettings {
         }
         if !matches!(
             self.heuristic.as_str(),
-            "auto" | "lmcut" | "lmcut-seq" | "opcount" | "hmax" | "ff" | "add"
+            "auto" | "lmcut" | "lmcut-seq" | "opcount" | "hmax" | "ff" | "ff-balanced" | "add"
         ) {
             return Err(format!(
-                "planner.heuristic = {:?}: expected auto, lmcut, lmcut-seq, opcount, hmax, ff or add",
+                "planner.heuristic = {:?}: expected auto, lmcut, lmcut-seq, opcount, hmax, ff, \
+                 ff-balanced or add",
                 self.heuristic
             ));
         }

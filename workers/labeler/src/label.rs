@@ -28,6 +28,7 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
     let heuristic = match p.heuristic.as_str() {
         "hmax" => HeuristicKind::Hmax,
         "ff" => HeuristicKind::Ff,
+        "ff-balanced" => HeuristicKind::FfBalanced,
         "add" => HeuristicKind::Hadd,
         "lmcut-seq" => HeuristicKind::LmcutSeq,
         "opcount" => HeuristicKind::Opcount,
@@ -37,7 +38,7 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
     let config = SearchConfig {
         kind,
         heuristic,
-        preferred_operators: matches!(p.heuristic.as_str(), "ff" | "auto")
+        preferred_operators: matches!(p.heuristic.as_str(), "ff" | "ff-balanced" | "auto")
             && kind != SearchKind::Astar,
         time_limit: Some(Duration::from_secs_f64(p.timeout_s)),
         expansion_limit: p.max_expansions,

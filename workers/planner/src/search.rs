@@ -897,7 +897,11 @@ pub fn satisficing_falling_back_after(
     config: &SearchConfig,
     ff_expansions: u64,
 ) -> (Outcome, SearchStats) {
-    if config.heuristic != HeuristicKind::Ff || config.kind == SearchKind::Astar {
+    let with_ff = matches!(
+        config.heuristic,
+        HeuristicKind::Ff | HeuristicKind::FfBalanced
+    );
+    if !with_ff || config.kind == SearchKind::Astar {
         return search(task, init, goal, config);
     }
     let start = Instant::now();

@@ -128,7 +128,11 @@ fn all_heuristics_agree_on_a_small_problem() {
     let optimal = cost(&solve(&p, &astar(HeuristicKind::Lmcut)).0);
     assert_eq!(cost(&solve(&p, &astar(HeuristicKind::Hmax)).0), optimal);
     // b1: go p2 (14) pick (10) go p0 (14) paint (5) go p3 (21) drop (10) = 74; b0 on the way.
-    let inadmissible = [HeuristicKind::Ff, HeuristicKind::Hadd];
+    let inadmissible = [
+        HeuristicKind::Ff,
+        HeuristicKind::FfBalanced,
+        HeuristicKind::Hadd,
+    ];
     for h in inadmissible {
         assert!(cost(&solve(&p, &astar(h)).0) >= optimal);
         let greedy = SearchConfig {
@@ -263,7 +267,7 @@ proptest! {
         let p = random_problem(n, &balls, &targets, paint, unreachable);
         let (optimal, _) = solve(&p, &astar(HeuristicKind::Lmcut));
         for kind in [SearchKind::WeightedAstar(2.0), SearchKind::Greedy] {
-            for (h, preferred) in [(HeuristicKind::Ff, true), (HeuristicKind::Hadd, false)] {
+            for (h, preferred) in [(HeuristicKind::Ff, true), (HeuristicKind::FfBalanced, true), (HeuristicKind::Hadd, false)] {
                 let eager = SearchConfig { kind, heuristic: h, preferred_operators: preferred, ..Default::default() };
                 let lazy = SearchConfig { lazy: true, ..eager.clone() };
                 let (e, _) = solve(&p, &eager);
@@ -457,6 +461,76 @@ fn state_equation_sees_the_hand() {
     assert!(weighted.unwrap() >= 47, "{weighted:?}");
 }
 
+/// FF's relaxed plan picks with one free hand as often as it likes and leaves a place for
+/// every other place it goes; the balanced FF pays for what that uses up. p0 is 7 from p1
+/// and from p2, which are 10 apart; the robot at p0, b0 at p1, b1 at p2; clear both.
+/// FF: two moves from p0 and two picks, 34. Balanced: p0 is left twice, mended by going on
+/// from p1 to p2 instead (+3, cheaper than a return, +7), and the hand is used twice, mended
+/// by a drop (+10): 47, the optimum. With the hand free at the end too, a second drop: 57
+/// (the optimum, 64, also carries b1 off p2).
+#[test]
+fn balanced_ff_pays_for_what_the_relaxed_plan_uses_up() {
+    let text = |goal: &str| {
+        let d = [(0, 1, 7), (0, 2, 7), (1, 2, 10)];
+        let mut init = String::from("(robot p0) (free) (at b0 p1) (at b1 p2)");
+        for (a, b, c) in d {
+            init.push_str(&format!(" (= (d p{a} p{b}) {c}) (= (d p{b} p{a}) {c})"));
+        }
+        for a in 0..3 {
+            init.push_str(&format!(" (= (d p{a} p{a}) 0)"));
+        }
+        format!(
+            "(define (problem t) (:domain carry) (:objects p0 p1 p2 - place b0 b1 - ball) \
+             (:init {init}) (:goal {goal}) (:metric minimize (total-cost)))"
+        )
+    };
+    for (goal, optimal, balanced) in [
+        ("(and (not (at b0 p1)) (not (at b1 p2)))", 47, 47),
+        ("(and (not (at b0 p1)) (not (at b1 p2)) (free))", 64, 57),
+    ] {
+        let (task, init, spec) = grounded(&text(goal));
+        assert_eq!(optimum(&task, &init, &spec), Some(optimal), "{goal}");
+        let estimate = |kind: HeuristicKind| {
+            let relaxed = RelaxedTask::new(&task, &spec);
+            kind.build_projecting(relaxed, &task, &spec)
+                .evaluate(&init)
+                .value
+        };
+        assert_eq!(estimate(HeuristicKind::Ff), Some(34), "{goal}");
+        assert_eq!(
+            estimate(HeuristicKind::FfBalanced),
+            Some(balanced),
+            "{goal}"
+        );
+    }
+}
+
+/// An operator that uses up an atom the goal wants back: brewing empties the jar, and the
+/// goal wants coffee and the jar full. FF counts the brew alone (the jar stays full in the
+/// relaxation); the balanced FF adds a refill.
+#[test]
+fn balanced_ff_refills_what_the_goal_wants_back() {
+    const BREW: &str = "(define (domain brew)
+      (:requirements :strips :typing :action-costs)
+      (:types jar)
+      (:predicates (full ?j - jar) (coffee))
+      (:functions (total-cost) - number)
+      (:action brew :parameters (?j - jar) :precondition (full ?j)
+        :effect (and (coffee) (not (full ?j)) (increase (total-cost) 5)))
+      (:action fill :parameters (?j - jar) :precondition (not (full ?j))
+        :effect (and (full ?j) (increase (total-cost) 20))))";
+    let text = "(define (problem t) (:domain brew) (:objects j0 - jar) (:init (full j0))
+      (:goal (and (coffee) (full j0))) (:metric minimize (total-cost)))";
+    let (task, init, spec) = common::grounded_in(BREW, text);
+    let estimate = |kind: HeuristicKind| {
+        kind.build_projecting(RelaxedTask::new(&task, &spec), &task, &spec)
+            .evaluate(&init)
+            .value
+    };
+    assert_eq!(estimate(HeuristicKind::Ff), Some(5));
+    assert_eq!(estimate(HeuristicKind::FfBalanced), Some(25));
+}
+
 /// A problem of the test domain grounded: the task, its initial state and its goal.
 fn grounded(ptext: &str) -> (GroundTask, Vec<u64>, foresight_planner::ground::GoalSpec) {
     common::grounded_in(DOMAIN, ptext)
@@ -530,6 +604,16 @@ fn satisficing_search_leaves_ff_plateaus() {
     assert!(
         matches!(plain, Outcome::LimitReached(_)),
         "FF alone: {plain:?}"
+    );
+    // The balanced FF counts a drop for every pick after the first: no plateau.
+    let balanced = SearchConfig {
+        heuristic: HeuristicKind::FfBalanced,
+        ..capped.clone()
+    };
+    let (outcome, _) = solve(&text, &balanced);
+    assert!(
+        matches!(outcome, Outcome::Solved { .. }),
+        "balanced FF: {outcome:?}"
     );
     let domain = parse_domain("d.pddl", DOMAIN).unwrap();
     let p = parse_problem("p.pddl", &text).unwrap();

@@ -61,6 +61,9 @@ pub enum HeuristicKind {
     Hadd,
     /// Cost of a relaxed plan (inadmissible), with helpful actions.
     Ff,
+    /// FF with its relaxed plan topped up where it uses atoms up more often than the state
+    /// and the plan supply them ([`ff::Ff::balanced`]; inadmissible, with helpful actions).
+    FfBalanced,
     /// Landmark cut (admissible).
     Lmcut,
     /// Operator counting over LM-cut's landmarks and the state equation (admissible, at
@@ -119,6 +122,7 @@ impl HeuristicKind {
                 HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task).projecting(g)),
                 HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task).projecting(g)),
                 HeuristicKind::Ff => Box::new(ff::Ff::new(task).projecting(g)),
+                HeuristicKind::FfBalanced => Box::new(ff::Ff::new(task).projecting(g).balanced(g)),
                 HeuristicKind::Lmcut | HeuristicKind::Opcount | HeuristicKind::LmcutSeq => {
                     Box::new(lmcut::LmCut::new(task.factored(g)))
                 }
@@ -127,7 +131,8 @@ impl HeuristicKind {
         match self {
             HeuristicKind::Hmax => Box::new(hmax::Propagation::hmax(task)),
             HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task)),
-            HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
+            // Balancing reads the grounded task's deletes: without it, plain FF.
+            HeuristicKind::Ff | HeuristicKind::FfBalanced => Box::new(ff::Ff::new(task)),
             HeuristicKind::Lmcut | HeuristicKind::Opcount | HeuristicKind::LmcutSeq => {
                 Box::new(lmcut::LmCut::new(task))
             }
