@@ -125,6 +125,8 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
     assert_eq!(summary["planner"]["timeout_s"], 10.0);
     assert_eq!(summary["planner"]["candidate_expansions"], 2000);
     assert_eq!(summary["planner"]["whole_goal_expansions"], 1000);
+    // Restaurants plan the goals beyond a task with the balanced FF unless told otherwise.
+    assert_eq!(summary["planner"]["goal_heuristic"], "FfBalanced");
     // The paired interval (2 environments: Student's t with 1 degree of freedom) holds the
     // reduction it is about.
     let o = &summary["approaches"]["oracle-anticipatory"];
@@ -149,7 +151,7 @@ fn eval_writes_its_outputs_and_ignores_the_worker_count() {
 }
 
 #[test]
-fn lazy_evaluation_the_candidate_budget_and_the_prep_knobs_are_passed_on_and_recorded() {
+fn lazy_evaluation_the_candidate_budget_the_prep_knobs_and_the_goal_heuristic_are_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, lazy: bool| {
         let out = dir.path().join(name);
@@ -163,6 +165,7 @@ fn lazy_evaluation_the_candidate_budget_and_the_prep_knobs_are_passed_on_and_rec
             args.extend(["--prep-min-gain".into(), "12.5".into()]);
             args.extend(["--prep-max-moved".into(), "3".into()]);
             args.push("--cost-aware-filter".into());
+            args.extend(["--goal-heuristic".into(), "ff-balanced".into()]);
         }
         let r = foresight(args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -185,6 +188,10 @@ fn lazy_evaluation_the_candidate_budget_and_the_prep_knobs_are_passed_on_and_rec
         };
         assert_eq!(summary["planner"]["prep_max_moved"], max_moved);
         assert_eq!(summary["planner"]["cost_aware_filter"], lazy);
+        assert_eq!(summary["planner"]["heuristic"], "Ff");
+        // Homes plan goals beyond a task with FF unless told otherwise.
+        let goals = if lazy { "FfBalanced" } else { "Ff" };
+        assert_eq!(summary["planner"]["goal_heuristic"], goals);
         rows(&out.join("executions.parquet"))
     };
     let (eager, lazy) = (run("eager", false), run("lazy", true));

@@ -181,6 +181,12 @@ pub struct EvalArgs {
     /// plans cost ~7% more (docs/BENCHMARKS.md).
     #[arg(long)]
     pub lazy: bool,
+    /// The heuristic of the plans for goals beyond a task (anticipatory candidates,
+    /// preparations; weighted A*, w = 2, with preferred operators); default: ff-balanced in
+    /// restaurants (1.2x faster, cheaper rows), ff in homes (the same costs, ff faster there:
+    /// docs/BENCHMARKS.md). The distribution's tasks are planned with FF, as their labels were.
+    #[arg(long, value_enum)]
+    pub goal_heuristic: Option<EvalHeuristicArg>,
     /// Keep every predicate in FF's relaxation. By default homes leave out the container
     /// load counters (`load`): 1.3-1.6x faster evaluations, the same task costs in the
     /// measured runs (docs/BENCHMARKS.md).
@@ -326,6 +332,16 @@ pub enum HeuristicArg {
     FfBalanced,
     /// hadd (inadmissible).
     Add,
+}
+
+/// Heuristics of `foresight eval`'s plans for goals beyond a task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EvalHeuristicArg {
+    /// FF (the paper's planner, and the labels' default).
+    Ff,
+    /// FF balanced against what its relaxed plan uses up (`foresight plan --heuristic
+    /// ff-balanced`).
+    FfBalanced,
 }
 
 /// Flags of `plan`.

@@ -74,6 +74,10 @@ pub fn eval(a: EvalArgs) -> Outcome {
         },
         timeout_s: a.timeout,
         lazy: a.lazy,
+        balanced_ff: a.goal_heuristic.map_or(
+            foresight_anticipate::evaluate::default_goal_balancing(domain),
+            |h| h == crate::cli::EvalHeuristicArg::FfBalanced,
+        ),
         relaxation_ignores: if a.full_relaxation {
             Vec::new()
         } else {

@@ -83,6 +83,9 @@ pub struct EvalOptions {
     pub timeout_s: f64,
     /// Lazy evaluation in every plan ([`foresight_anticipate::evaluate::evaluation_search`]).
     pub lazy: bool,
+    /// The balanced FF for goals beyond a task
+    /// ([`foresight_anticipate::planning::Planning::balancing_goals`]).
+    pub balanced_ff: bool,
     /// Predicates FF's relaxation leaves out in every plan
     /// ([`foresight_anticipate::evaluate::default_relaxation_ignores`]).
     pub relaxation_ignores: Vec<String>,
@@ -226,6 +229,7 @@ pub fn run(o: &EvalOptions) -> Result<summary::Summary, EvalError> {
                     settings,
                     timeout_s: o.timeout_s,
                     lazy: o.lazy,
+                    balanced_ff: o.balanced_ff,
                     relaxation_ignores: o.relaxation_ignores.clone(),
                     // Absolute: worker processes need not share this one's directory.
                     model: o

@@ -42,6 +42,9 @@ pub struct PlannerSummary {
     pub search: String,
     /// The heuristic, e.g. `Ff` (with preferred operators).
     pub heuristic: String,
+    /// The heuristic of goals beyond a task (anticipatory candidates, preparations):
+    /// `FfBalanced` or the same as `heuristic`.
+    pub goal_heuristic: String,
     /// Time limit per plan, seconds.
     pub timeout_s: f64,
     /// Lazy evaluation.
@@ -241,6 +244,11 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
             PlannerSummary {
                 search: format!("{:?}", c.kind),
                 heuristic: format!("{:?}", c.heuristic),
+                goal_heuristic: if o.balanced_ff {
+                    "FfBalanced".to_string()
+                } else {
+                    format!("{:?}", c.heuristic)
+                },
                 timeout_s: o.timeout_s,
                 lazy: c.lazy,
                 relaxation_ignores: o.relaxation_ignores.clone(),

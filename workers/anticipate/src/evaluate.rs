@@ -149,6 +149,10 @@ pub struct EnvironmentJob {
     /// Lazy evaluation in every plan (see [`evaluation_search`]).
     #[serde(default)]
     pub lazy: bool,
+    /// Plan the goals that are not the distribution's tasks (anticipatory candidates,
+    /// preparations) with the balanced FF ([`Planning::balancing_goals`]).
+    #[serde(default)]
+    pub balanced_ff: bool,
     /// Predicates FF's relaxation leaves out in every plan
     /// ([`foresight_planner::search::SearchConfig::relaxation_ignores`];
     /// [`default_relaxation_ignores`]).
@@ -184,6 +188,15 @@ pub fn default_relaxation_ignores(domain: foresight_schema::Domain) -> Vec<Strin
     }
 }
 
+/// Whether a domain's evaluations plan the goals beyond a task with the balanced FF
+/// ([`Planning::balancing_goals`]): restaurants, where candidates ask for jars left full and
+/// tables cleared (evaluations 1.16-1.20x faster, anticipatory rows cheaper, the myopic row
+/// the same); not homes, whose candidates FF plans at the same costs and 1.2x faster
+/// (docs/BENCHMARKS.md).
+pub fn default_goal_balancing(domain: foresight_schema::Domain) -> bool {
+    domain == foresight_schema::Domain::Restaurant
+}
+
 /// Runs an environment job with `model` (loaded from `job.model` by the caller, who may keep
 /// it for the next job); `after_each` is called once per approach finished (progress). The
 /// error names the approach that failed.
@@ -202,7 +215,8 @@ pub fn run_environment(
         },
         false,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())?
+    .balancing_goals(job.balanced_ff);
     let tasks = task_sequence(&planning, job.seq_len, job.tasks_seed);
     let mut learned = model.cloned().map(crate::Learned::new);
     let mut memo = PreparationMemo::default();

@@ -1,6 +1,7 @@
 //! One environment ready to plan in: grounded once, every task goal compiled once; plans
 //! come back with their end state as a world [`State`].
 use foresight_planner::ground::GoalSpec;
+use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{
     optimal_portfolio, satisficing_falling_back_after, Outcome, SearchConfig,
     FF_FALLBACK_EXPANSIONS,
@@ -73,6 +74,9 @@ pub struct Planning {
     pub probabilities: Vec<f64>,
     config: SearchConfig,
     portfolio: bool,
+    /// Plan goals other than the distribution's tasks with the balanced FF
+    /// ([`Planning::balancing_goals`]).
+    balanced_goals: bool,
     robot_atoms: Vec<(Location, Option<u32>)>,
     /// Each container's object in the grounded task.
     container_objects: Vec<Option<u32>>,
@@ -102,6 +106,16 @@ type KeptSet = (u32, Vec<u64>);
 /// (task, kept set's number, the state under its mask, containers spared from the
 /// relaxation): everything a task's search depends on.
 type SearchView = (u32, u32, Vec<u64>, Vec<u32>);
+
+/// What a search plans for: a task of the distribution (with the configured planner, as
+/// its labels were), or a goal beyond one (anticipatory candidates, preparations: the
+/// balanced FF where [`Planning::balancing_goals`] says so), within an optional budget of
+/// expansions.
+#[derive(Debug, Clone, Copy)]
+enum Purpose {
+    Task,
+    Beyond { expansions: Option<u64> },
+}
 
 /// Costs kept before the cache starts over (about 30 MB in a restaurant).
 const EXACT_COSTS_KEPT: usize = 100_000;
@@ -141,10 +155,23 @@ impl Planning {
             probabilities,
             config,
             portfolio,
+            balanced_goals: false,
             robot_atoms,
             container_objects,
             exact: ExactCosts::default(),
         })
+    }
+
+    /// This environment planning the goals that are not the distribution's tasks
+    /// (anticipatory candidates, preparations: [`Planning::plan_goal`],
+    /// [`Planning::plan_goal_within`]) with the balanced FF
+    /// ([`HeuristicKind::FfBalanced`]) where its configuration plans with FF. Those goals
+    /// add placements, a jar left full, a cleared surface to a task, where FF's relaxation
+    /// reuses what an operator used up and weighted A* wanders its plateaus; the
+    /// distribution's tasks stay with the configuration's heuristic, as their labels were.
+    pub fn balancing_goals(mut self, on: bool) -> Self {
+        self.balanced_goals = on;
+        self
     }
 
     /// Number of tasks in the distribution.
@@ -156,7 +183,9 @@ impl Planning {
     pub fn plan_task(&mut self, state: &State, index: usize) -> Result<Plan, PlanError> {
         let spec = self.task_goals[index].clone();
         let name = self.env.tasks.tasks[index].task.id.clone();
-        self.plan_spec(state, &spec, &name)
+        let init = self.planner.search_state(&self.env, state);
+        let spares = self.full_containers_of(state, &spec);
+        self.search_from(state, init, spares, &spec, &name, Purpose::Task)
     }
 
     /// Plans an arbitrary goal from `state` (`name` for messages).
@@ -187,6 +216,7 @@ impl Planning {
         self.plan_spec_within(state, &spec, name, Some(expansions))
     }
 
+    /// Plans a goal beyond a task (see [`Planning::plan_goal`]).
     fn plan_spec(&mut self, state: &State, goal: &GoalSpec, name: &str) -> Result<Plan, PlanError> {
         self.plan_spec_within(state, goal, name, None)
     }
@@ -200,11 +230,12 @@ impl Planning {
     ) -> Result<Plan, PlanError> {
         let init = self.planner.search_state(&self.env, state);
         let spares = self.full_containers_of(state, goal);
-        self.search_from(state, init, spares, goal, name, expansions)
+        let purpose = Purpose::Beyond { expansions };
+        self.search_from(state, init, spares, goal, name, purpose)
     }
 
     /// [`Planning::plan_spec_within`] from `state` already grounded (`init`), with the
-    /// containers `spares` kept in FF's relaxation.
+    /// containers `spares` kept in FF's relaxation, for `purpose`.
     fn search_from(
         &mut self,
         state: &State,
@@ -212,9 +243,13 @@ impl Planning {
         spares: Vec<u32>,
         goal: &GoalSpec,
         name: &str,
-        expansions: Option<u64>,
+        purpose: Purpose,
     ) -> Result<Plan, PlanError> {
         let task = &self.planner.task;
+        let (expansions, balanced) = match purpose {
+            Purpose::Task => (None, false),
+            Purpose::Beyond { expansions } => (expansions, self.balanced_goals),
+        };
         // A budget tightens the expansion limit and gives FF half of it (else FF's usual share).
         let (mut config, ff_expansions) = match expansions {
             None => (Cow::Borrowed(&self.config), FF_FALLBACK_EXPANSIONS),
@@ -232,6 +267,9 @@ impl Planning {
         };
         if !spares.is_empty() {
             config.to_mut().relaxation_spares = spares;
+        }
+        if balanced && config.heuristic == HeuristicKind::Ff {
+            config.to_mut().heuristic = HeuristicKind::FfBalanced;
         }
         let (outcome, stats) = if self.portfolio {
             optimal_portfolio(task, &init, goal, &config)
@@ -364,7 +402,7 @@ impl Planning {
         let goal = self.task_goals[index].clone();
         let name = self.env.tasks.tasks[index].task.id.clone();
         let cost = self
-            .search_from(state, init, key.3.clone(), &goal, &name, None)?
+            .search_from(state, init, key.3.clone(), &goal, &name, Purpose::Task)?
             .cost;
         if self.exact.costs.len() >= EXACT_COSTS_KEPT {
             self.exact.costs.clear();

@@ -445,3 +445,55 @@ fn optional_goals_get_a_budget_of_expansions() {
         );
     }
 }
+
+/// Candidates that want coffee served and every water jar left full: brewing empties a jar,
+/// which FF's relaxation keeps full, so weighted A* + FF wanders a plateau and loses such
+/// candidates to the expansion budget. Planning goals beyond a task with the balanced FF
+/// ([`Planning::balancing_goals`]) plans more of them within the budget, and leaves the
+/// distribution's tasks planned as before.
+#[test]
+fn balanced_goals_plan_candidates_that_refill_a_used_up_jar() {
+    let mut ff = planning(3);
+    let mut balanced = planning(3).balancing_goals(true);
+    let env = ff.env.clone();
+    let coffee: Vec<usize> = (0..env.tasks.tasks.len())
+        .filter(|&i| env.tasks.tasks[i].task.id.starts_with("serve-coffee/"))
+        .collect();
+    let jars: Vec<foresight_schema::Goal> = env
+        .objects
+        .iter()
+        .filter(|o| o.id.starts_with("jar|"))
+        .map(|jar| {
+            foresight_schema::Goal::Atom(foresight_schema::Atom::FilledWith {
+                object: jar.id.clone(),
+                contents: foresight_schema::Contents::Water,
+            })
+        })
+        .collect();
+    let budget = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS;
+    let (mut tried, mut by_ff, mut by_balanced) = (0, 0, 0);
+    for seed in 0..4 {
+        let state = states::random_state(&env, seed).unwrap();
+        for &task in coffee.iter().step_by(3) {
+            let mut parts = vec![env.tasks.tasks[task].task.goal.clone()];
+            parts.extend(jars.iter().cloned());
+            let goal = foresight_schema::Goal::And(parts);
+            tried += 1;
+            by_ff += usize::from(ff.plan_goal_within(&state, &goal, "jars", budget).is_ok());
+            if let Ok(plan) = balanced.plan_goal_within(&state, &goal, "jars", budget) {
+                assert!(goal::holds(&env, &plan.end, &goal), "seed {seed}");
+                by_balanced += 1;
+            }
+            // The task itself: the same plan either way.
+            assert_eq!(
+                ff.plan_task(&state, task).unwrap().ops,
+                balanced.plan_task(&state, task).unwrap().ops
+            );
+        }
+    }
+    println!("within {budget} expansions: FF {by_ff} of {tried}, balanced {by_balanced}");
+    assert!(
+        by_balanced > by_ff,
+        "FF {by_ff}, balanced {by_balanced} of {tried}"
+    );
+}

@@ -86,6 +86,7 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
         settings: Default::default(),
         timeout_s: 10.0,
         lazy: false,
+        balanced_ff: false,
         relaxation_ignores: Vec::new(),
         model: None,
     };
