@@ -505,6 +505,25 @@ fn balanced_ff_pays_for_what_the_relaxed_plan_uses_up() {
     }
 }
 
+/// A producer that cannot happen (b1 is nowhere, so it can never be held or dropped) is no
+/// mend: clearing b0 off p1 with the hand free at the end is FF's go and pick (17) plus one
+/// drop of b0 (27; optimum 34), whichever drop comes first among the producers.
+#[test]
+fn balanced_ff_skips_producers_that_cannot_happen() {
+    let text = "(define (problem t) (:domain carry) (:objects p0 p1 - place b1 b0 - ball)
+      (:init (robot p0) (free) (at b0 p1) (= (d p0 p1) 7) (= (d p1 p0) 7) (= (d p0 p0) 0)
+        (= (d p1 p1) 0))
+      (:goal (and (not (at b0 p1)) (free))) (:metric minimize (total-cost)))";
+    let (task, init, spec) = grounded(text);
+    assert_eq!(optimum(&task, &init, &spec), Some(34));
+    let relaxed = RelaxedTask::new(&task, &spec);
+    let h = HeuristicKind::FfBalanced
+        .build_projecting(relaxed, &task, &spec)
+        .evaluate(&init)
+        .value;
+    assert_eq!(h, Some(27));
+}
+
 /// An operator that uses up an atom the goal wants back: brewing empties the jar, and the
 /// goal wants coffee and the jar full. FF counts the brew alone (the jar stays full in the
 /// relaxation); the balanced FF adds a refill.
