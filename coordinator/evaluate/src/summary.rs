@@ -244,11 +244,14 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
             PlannerSummary {
                 search: format!("{:?}", c.kind),
                 heuristic: format!("{:?}", c.heuristic),
-                goal_heuristic: if o.balanced_ff {
-                    "FfBalanced".to_string()
-                } else {
-                    format!("{:?}", c.heuristic)
-                },
+                goal_heuristic: format!(
+                    "{:?}",
+                    if o.balanced_ff {
+                        foresight_planner::heuristics::HeuristicKind::FfBalanced
+                    } else {
+                        c.heuristic
+                    }
+                ),
                 timeout_s: o.timeout_s,
                 lazy: c.lazy,
                 relaxation_ignores: o.relaxation_ignores.clone(),

@@ -183,9 +183,7 @@ impl Planning {
     pub fn plan_task(&mut self, state: &State, index: usize) -> Result<Plan, PlanError> {
         let spec = self.task_goals[index].clone();
         let name = self.env.tasks.tasks[index].task.id.clone();
-        let init = self.planner.search_state(&self.env, state);
-        let spares = self.full_containers_of(state, &spec);
-        self.search_from(state, init, spares, &spec, &name, Purpose::Task)
+        self.plan_spec_for(state, &spec, &name, Purpose::Task)
     }
 
     /// Plans an arbitrary goal from `state` (`name` for messages).
@@ -194,7 +192,7 @@ impl Planning {
             .planner
             .goal(&self.env, goal)
             .map_err(|e| PlanError::Setup(format!("{name}: {e}")))?;
-        self.plan_spec(state, &spec, name)
+        self.plan_spec_for(state, &spec, name, Purpose::Beyond { expansions: None })
     }
 
     /// Plans a goal within `expansions` expanded states (besides the configuration's limits),
@@ -213,28 +211,26 @@ impl Planning {
             .planner
             .goal(&self.env, goal)
             .map_err(|e| PlanError::Setup(format!("{name}: {e}")))?;
-        self.plan_spec_within(state, &spec, name, Some(expansions))
+        let purpose = Purpose::Beyond {
+            expansions: Some(expansions),
+        };
+        self.plan_spec_for(state, &spec, name, purpose)
     }
 
-    /// Plans a goal beyond a task (see [`Planning::plan_goal`]).
-    fn plan_spec(&mut self, state: &State, goal: &GoalSpec, name: &str) -> Result<Plan, PlanError> {
-        self.plan_spec_within(state, goal, name, None)
-    }
-
-    fn plan_spec_within(
+    /// Plans a compiled goal from `state` for `purpose`.
+    fn plan_spec_for(
         &mut self,
         state: &State,
         goal: &GoalSpec,
         name: &str,
-        expansions: Option<u64>,
+        purpose: Purpose,
     ) -> Result<Plan, PlanError> {
         let init = self.planner.search_state(&self.env, state);
         let spares = self.full_containers_of(state, goal);
-        let purpose = Purpose::Beyond { expansions };
         self.search_from(state, init, spares, goal, name, purpose)
     }
 
-    /// [`Planning::plan_spec_within`] from `state` already grounded (`init`), with the
+    /// [`Planning::plan_spec_for`] from `state` already grounded (`init`), with the
     /// containers `spares` kept in FF's relaxation, for `purpose`.
     fn search_from(
         &mut self,

@@ -110,6 +110,14 @@ impl Operator {
     pub fn del(&self) -> &[AtomId] {
         self.list(4)
     }
+
+    /// Atoms it uses up: needed true, made false, and not added back.
+    pub fn used_up(&self) -> impl Iterator<Item = AtomId> + '_ {
+        self.del()
+            .iter()
+            .copied()
+            .filter(|d| self.pre_pos().contains(d) && !self.add().contains(d))
+    }
 }
 
 impl std::fmt::Debug for Operator {

@@ -490,12 +490,7 @@ fn balanced_ff_pays_for_what_the_relaxed_plan_uses_up() {
     ] {
         let (task, init, spec) = grounded(&text(goal));
         assert_eq!(optimum(&task, &init, &spec), Some(optimal), "{goal}");
-        let estimate = |kind: HeuristicKind| {
-            let relaxed = RelaxedTask::new(&task, &spec);
-            kind.build_projecting(relaxed, &task, &spec)
-                .evaluate(&init)
-                .value
-        };
+        let estimate = |kind| initial_estimate(kind, &task, &init, &spec);
         assert_eq!(estimate(HeuristicKind::Ff), Some(34), "{goal}");
         assert_eq!(
             estimate(HeuristicKind::FfBalanced),
@@ -516,11 +511,7 @@ fn balanced_ff_skips_producers_that_cannot_happen() {
       (:goal (and (not (at b0 p1)) (free))) (:metric minimize (total-cost)))";
     let (task, init, spec) = grounded(text);
     assert_eq!(optimum(&task, &init, &spec), Some(34));
-    let relaxed = RelaxedTask::new(&task, &spec);
-    let h = HeuristicKind::FfBalanced
-        .build_projecting(relaxed, &task, &spec)
-        .evaluate(&init)
-        .value;
+    let h = initial_estimate(HeuristicKind::FfBalanced, &task, &init, &spec);
     assert_eq!(h, Some(27));
 }
 
@@ -541,13 +532,22 @@ fn balanced_ff_refills_what_the_goal_wants_back() {
     let text = "(define (problem t) (:domain brew) (:objects j0 - jar) (:init (full j0))
       (:goal (and (coffee) (full j0))) (:metric minimize (total-cost)))";
     let (task, init, spec) = common::grounded_in(BREW, text);
-    let estimate = |kind: HeuristicKind| {
-        kind.build_projecting(RelaxedTask::new(&task, &spec), &task, &spec)
-            .evaluate(&init)
-            .value
-    };
+    let estimate = |kind| initial_estimate(kind, &task, &init, &spec);
     assert_eq!(estimate(HeuristicKind::Ff), Some(5));
     assert_eq!(estimate(HeuristicKind::FfBalanced), Some(25));
+}
+
+/// A heuristic's estimate at `init`, built as a search builds it (on the task's relaxation,
+/// with the grounded task at hand).
+fn initial_estimate(
+    kind: HeuristicKind,
+    task: &GroundTask,
+    init: &[u64],
+    goal: &foresight_planner::ground::GoalSpec,
+) -> Option<u64> {
+    kind.build_projecting(RelaxedTask::new(task, goal), task, goal)
+        .evaluate(&init.to_vec())
+        .value
 }
 
 /// A problem of the test domain grounded: the task, its initial state and its goal.

@@ -204,13 +204,11 @@ impl Balance<'_> {
             };
             let Some(g) = grounded else { continue };
             let g = &self.ground.operators[g as usize];
-            // Used up: needed, deleted and not added back. Only atoms this relaxed operator
-            // still needs count (a projection or a coarser relaxation leaves some out).
-            for &p in g.pre_pos() {
-                if g.del().contains(&p) && !g.add().contains(&p) && pre.contains(&p) {
-                    file(&mut self.net, &mut self.touched, p, -1);
-                    self.users.push((p, o as u32));
-                }
+            // Only atoms this relaxed operator still needs count (a projection or a coarser
+            // relaxation leaves some out).
+            for p in g.used_up().filter(|p| pre.contains(p)) {
+                file(&mut self.net, &mut self.touched, p, -1);
+                self.users.push((p, o as u32));
             }
         }
         let producers = self.producers.get_or_insert_with(|| task.producers());

@@ -110,12 +110,10 @@ impl StateEquation {
                     consume.extend(complement(a).map(|r| (r, v)));
                 }
             }
+            consume.extend(op.used_up().map(|d| (d, v)));
             for &d in op.del() {
                 if op.add().contains(&d) {
                     continue; // An atom added and deleted ends true.
-                }
-                if op.pre_pos().contains(&d) {
-                    consume.push((d, v));
                 }
                 produce.extend(complement(d).map(|r| (r, v)));
             }
