@@ -143,6 +143,19 @@ pub fn search_with_work_limit(
     config: &SearchConfig,
     work_limit: Option<u64>,
 ) -> (Outcome, SearchStats) {
+    search_within(task, init, goal, config, work_limit, None)
+}
+
+/// [`search_with_work_limit`] that also stops (`LimitReached`) after `evaluation_limit`
+/// heuristic evaluations (deterministic too).
+fn search_within(
+    task: &GroundTask,
+    init: &State,
+    goal: &GoalSpec,
+    config: &SearchConfig,
+    work_limit: Option<u64>,
+    evaluation_limit: Option<u64>,
+) -> (Outcome, SearchStats) {
     let start = Instant::now();
     let mut stats = SearchStats::default();
     let pruning = if config.prune_objects {
@@ -181,6 +194,7 @@ pub fn search_with_work_limit(
         Limits {
             start,
             work: work_limit,
+            evaluations: evaluation_limit,
         },
     );
     stats.heuristic_work = h.work();
@@ -336,6 +350,28 @@ struct Limits {
     start: Instant,
     /// Most heuristic work ([`Heuristic::work`]).
     work: Option<u64>,
+    /// Most heuristic evaluations.
+    evaluations: Option<u64>,
+}
+
+impl Limits {
+    /// The outcome when the heuristic's budget of work or evaluations is spent (checked
+    /// before each evaluation).
+    fn exhausted(&self, h: &dyn Heuristic, stats: &SearchStats) -> Option<Outcome> {
+        if self.work.is_some_and(|w| h.work() >= w) {
+            return Some(Outcome::LimitReached(format!(
+                "work limit of {w} reached",
+                w = h.work()
+            )));
+        }
+        if self.evaluations.is_some_and(|e| stats.evaluated >= e) {
+            return Some(Outcome::LimitReached(format!(
+                "evaluation limit of {e} reached",
+                e = stats.evaluated
+            )));
+        }
+        None
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -459,8 +495,8 @@ fn run(
             if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
                 return Outcome::Timeout;
             }
-            if limits.work.is_some_and(|w| h.work() >= w) {
-                return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
+            if let Some(stop) = limits.exhausted(h, stats) {
+                return stop;
             }
             // Node ids are state ids: the next one, if it is not a dead end.
             let e = h.evaluate_node(&next, states.len() as u32, Some((id as u32, oi)));
@@ -596,8 +632,8 @@ fn run_deferred(
         successors.applicable(task, &state, &mut applicable_now);
         let fresh = !evaluated[id];
         if fresh {
-            if limits.work.is_some_and(|w| h.work() >= w) {
-                return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
+            if let Some(stop) = limits.exhausted(h, stats) {
+                return stop;
             }
             let parent = (nodes[id].parent != u32::MAX).then(|| (nodes[id].parent, nodes[id].op));
             let e = h.evaluate_node(&state, id as u32, parent);
@@ -842,8 +878,8 @@ fn run_lazy(
         if config.time_limit.is_some_and(|t| start.elapsed() >= t) {
             return Outcome::Timeout;
         }
-        if limits.work.is_some_and(|w| h.work() >= w) {
-            return Outcome::LimitReached(format!("work limit of {w} reached", w = h.work()));
+        if let Some(stop) = limits.exhausted(h, stats) {
+            return stop;
         }
         let e = h.evaluate(&next);
         stats.evaluated += 1;
@@ -935,27 +971,25 @@ pub fn satisficing_falling_back_after(
     (outcome, stats)
 }
 
-/// Expansions A* + hmax gets in [`optimal_portfolio`] before A* + LM-cut (under
-/// state-equation weights) takes over.
-pub const PORTFOLIO_HMAX_EXPANSIONS: u64 = 1000;
-
-/// Work (operator visits of the hmax propagation) A* + hmax gets in [`optimal_portfolio`] at
-/// most: measured 2.5 s on a 31-location serve-coffee (36,000 operators, 5,118 evaluations;
-/// the quarter of a 10 s limit that a time-based switch used to give), but the same on every
-/// machine and under any load. Elsewhere the 1,000 expansions come first.
-pub const PORTFOLIO_HMAX_WORK: u64 = 1_000_000_000;
+/// Evaluations A* + hmax gets in [`optimal_portfolio`] before A* + LM-cut (under
+/// state-equation weights) takes over. Where hmax needs more, LM-cut usually needs far fewer
+/// (a 14-room home's placement: hmax 1,176 evaluations, 264 ms; LM-cut 4, 112 ms), and every
+/// corpus problem hmax solves quickly takes at most 115. On the corpus (docs/BENCHMARKS.md)
+/// 64 and 128 were best (search time summed over the 25 solved problems 2,592 -> 1,656 and
+/// 1,661 ms against the 1,000 expansions this replaces); 32 slows small problems (a default
+/// restaurant's serve-water 1.0 -> 12.6 ms), 512 keeps more of hmax's waste.
+pub const PORTFOLIO_HMAX_EVALUATIONS: u64 = 128;
 
 /// Optimal planning with two admissible configurations in turn: A* + hmax (cheap per state,
-/// enough when the relaxation is nearly exact, e.g. single placements in large homes) for
-/// [`PORTFOLIO_HMAX_EXPANSIONS`] expansions or [`PORTFOLIO_HMAX_WORK`] units of heuristic
-/// work, then A* + LM-cut under state-equation weights for the rest
-/// ([`crate::heuristics::opcount::StateEquationLmCut`]: 2.1x less search time than plain
-/// LM-cut on the corpus's five search-heavy solved problems), both with deferred evaluation
-/// (`lazy`: a state is evaluated only when its parent's bound brings it to the front of the
-/// queue, and LM-cut's bound for a successor keeps the cuts that miss its operator: 15-27%
-/// fewer evaluations on the hard corpus problems). Both are optimal, so the plan is; an Unsolvable from
-/// either is final. The switch does not depend on time, so the plan found is the same on any
-/// machine (unless the overall time limit ends the search).
+/// enough when the relaxation is nearly exact, e.g. single placements in small houses) for
+/// [`PORTFOLIO_HMAX_EVALUATIONS`] evaluations, then A* + LM-cut under state-equation weights
+/// for the rest ([`crate::heuristics::opcount::StateEquationLmCut`]: 2.1x less search time
+/// than plain LM-cut on the corpus's five search-heavy solved problems), both with deferred
+/// evaluation (`lazy`: a state is evaluated only when its parent's bound brings it to the
+/// front of the queue, and LM-cut's bound for a successor keeps the cuts that miss its
+/// operator: 15-27% fewer evaluations on the hard corpus problems). Both are optimal, so the
+/// plan is; an Unsolvable from either is final. The switch does not depend on time, so the
+/// plan found is the same on any machine (unless the overall time limit ends the search).
 pub fn optimal_portfolio(
     task: &GroundTask,
     init: &State,
@@ -968,18 +1002,17 @@ pub fn optimal_portfolio(
         kind: SearchKind::Astar,
         heuristic: HeuristicKind::Hmax,
         preferred_operators: false,
-        expansion_limit: Some(
-            config
-                .expansion_limit
-                .map_or(PORTFOLIO_HMAX_EXPANSIONS, |l| {
-                    l.min(PORTFOLIO_HMAX_EXPANSIONS)
-                }),
-        ),
         lazy: true,
         ..config.clone()
     };
-    let (outcome, mut stats) =
-        search_with_work_limit(task, init, goal, &first, Some(PORTFOLIO_HMAX_WORK));
+    let (outcome, mut stats) = search_within(
+        task,
+        init,
+        goal,
+        &first,
+        None,
+        Some(PORTFOLIO_HMAX_EVALUATIONS),
+    );
     if matches!(
         outcome,
         Outcome::Solved { .. } | Outcome::Unsolvable | Outcome::Timeout

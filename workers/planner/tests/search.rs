@@ -652,7 +652,8 @@ fn satisficing_search_leaves_ff_plateaus() {
 }
 
 /// A work budget ends a search at the same state every time (unlike a time budget), and the
-/// optimal portfolio switches on it: its result does not depend on the time limit.
+/// optimal portfolio's switch (a count of evaluations) is as deterministic: its result does
+/// not depend on the time limit.
 #[test]
 fn work_limits_are_deterministic() {
     use foresight_planner::search::{optimal_portfolio, search_with_work_limit};
@@ -682,6 +683,48 @@ fn work_limits_are_deterministic() {
     let (x, sx) = optimal_portfolio(&task, &init, &goal, &with_time(60));
     let (y, sy) = optimal_portfolio(&task, &init, &goal, &with_time(3600));
     assert_eq!((x, sx.expanded), (y, sy.expanded));
+}
+
+/// Where A* + hmax needs many evaluations, the portfolio hands over to LM-cut after
+/// [`PORTFOLIO_HMAX_EVALUATIONS`] of them, and the plan is as cheap.
+#[test]
+fn the_portfolio_hands_over_after_its_hmax_evaluations() {
+    use foresight_planner::search::{optimal_portfolio, PORTFOLIO_HMAX_EVALUATIONS};
+    let (task, init, goal) = grounded(&problem(
+        6,
+        &[5, 4, 3, 2],
+        "(and (at b0 p0) (at b1 p0) (at b2 p0) (at b3 p0) (free))",
+    ));
+    let (hmax, hmax_stats) = foresight_planner::search::search(
+        &task,
+        &init,
+        &goal,
+        &SearchConfig {
+            lazy: true,
+            ..astar(HeuristicKind::Hmax)
+        },
+    );
+    assert!(
+        hmax_stats.evaluated > 4 * PORTFOLIO_HMAX_EVALUATIONS,
+        "{hmax_stats:?}"
+    );
+    let (lmcut, lmcut_stats) = foresight_planner::search::search(
+        &task,
+        &init,
+        &goal,
+        &SearchConfig {
+            lazy: true,
+            ..astar(HeuristicKind::LmcutSeq)
+        },
+    );
+    let (portfolio, stats) = optimal_portfolio(&task, &init, &goal, &SearchConfig::default());
+    assert_eq!(cost(&portfolio), cost(&hmax));
+    assert_eq!(cost(&portfolio), cost(&lmcut));
+    assert_eq!(
+        stats.evaluated,
+        PORTFOLIO_HMAX_EVALUATIONS + lmcut_stats.evaluated,
+        "hmax alone: {hmax_stats:?}"
+    );
 }
 
 /// A home whose table (capacity 1: counts n0, n1) holds `a`, with `b` to be put on it.
