@@ -143,11 +143,67 @@ pub fn search_with_work_limit(
     config: &SearchConfig,
     work_limit: Option<u64>,
 ) -> (Outcome, SearchStats) {
-    search_within(task, init, goal, config, work_limit, None)
+    let start = Instant::now();
+    let (setup, relaxed) = Setup::new(task, init, goal, config);
+    search_within(
+        task, init, goal, config, work_limit, None, &setup, relaxed, start,
+    )
+}
+
+/// What a search sets up before its first expansion, from its configuration's pruning and
+/// relaxation (the two stages of the optimal portfolio and of the satisficing fallback
+/// share one).
+struct Setup {
+    pruning: Pruning,
+    /// The successor generator of the kept operators; `None` when every operator is kept
+    /// (homes), where the task's shared one serves.
+    own_successors: Option<SuccessorGenerator>,
+}
+
+impl Setup {
+    /// The set-up, and the relaxed task of the kept operators for the heuristic.
+    fn new(
+        task: &GroundTask,
+        init: &State,
+        goal: &GoalSpec,
+        config: &SearchConfig,
+    ) -> (Self, RelaxedTask) {
+        let pruning = if config.prune_objects {
+            relevant_operators(task, init, goal)
+        } else {
+            Pruning::none(task)
+        };
+        let own_successors = (pruning.kept.len() != task.operators.len())
+            .then(|| SuccessorGenerator::new(task, &pruning.kept));
+        let setup = Self {
+            pruning,
+            own_successors,
+        };
+        let relaxed = setup.relaxed_task(task, goal, config);
+        (setup, relaxed)
+    }
+
+    /// The relaxed task of the kept operators, under `config`'s relaxation. Made again for a
+    /// second search rather than cloned for every first one: most first searches succeed.
+    fn relaxed_task(
+        &self,
+        task: &GroundTask,
+        goal: &GoalSpec,
+        config: &SearchConfig,
+    ) -> RelaxedTask {
+        let relaxed = RelaxedTask::with_operators(task, goal, &self.pruning.kept);
+        if config.relaxation_ignores.is_empty() {
+            return relaxed;
+        }
+        relaxed.without_predicates(task, &config.relaxation_ignores, &config.relaxation_spares)
+    }
 }
 
 /// [`search_with_work_limit`] that also stops (`LimitReached`) after `evaluation_limit`
-/// heuristic evaluations (deterministic too).
+/// heuristic evaluations (deterministic too). `setup` and `relaxed` must have been made
+/// ([`Setup::new`]) for the same task, state, goal, pruning and relaxation; the time limit
+/// and the stats' wall time count from `start`.
+#[allow(clippy::too_many_arguments)]
 fn search_within(
     task: &GroundTask,
     init: &State,
@@ -155,28 +211,18 @@ fn search_within(
     config: &SearchConfig,
     work_limit: Option<u64>,
     evaluation_limit: Option<u64>,
+    setup: &Setup,
+    relaxed: RelaxedTask,
+    start: Instant,
 ) -> (Outcome, SearchStats) {
-    let start = Instant::now();
-    let mut stats = SearchStats::default();
-    let pruning = if config.prune_objects {
-        relevant_operators(task, init, goal)
-    } else {
-        Pruning::none(task)
+    let mut stats = SearchStats {
+        pruned_operators: (task.operators.len() - setup.pruning.kept.len()) as u64,
+        ..SearchStats::default()
     };
-    stats.pruned_operators = (task.operators.len() - pruning.kept.len()) as u64;
-    let mut relaxed = RelaxedTask::with_operators(task, goal, &pruning.kept);
-    if !config.relaxation_ignores.is_empty() {
-        relaxed =
-            relaxed.without_predicates(task, &config.relaxation_ignores, &config.relaxation_spares);
-    }
     let mut h: Box<dyn Heuristic> = config.heuristic.build_projecting(relaxed, task, goal);
-    // Every operator kept (homes): the task's shared generator; otherwise one for the rest.
-    let own_successors;
-    let successors = if pruning.kept.len() == task.operators.len() {
-        task.index().successors(task)
-    } else {
-        own_successors = SuccessorGenerator::new(task, &pruning.kept);
-        &own_successors
+    let successors = match &setup.own_successors {
+        Some(own) => own,
+        None => task.index().successors(task),
     };
     let runner = match (config.kind, config.lazy) {
         (SearchKind::Astar, true) => run_deferred,
@@ -948,7 +994,11 @@ pub fn satisficing_falling_back_after(
         expansion_limit: Some(budget),
         ..config.clone()
     };
-    let (outcome, mut stats) = search(task, init, goal, &first);
+    // The stages differ only in heuristic and limits: one pruning and successor generator
+    // serve both.
+    let (setup, relaxed) = Setup::new(task, init, goal, &first);
+    let (outcome, mut stats) =
+        search_within(task, init, goal, &first, None, None, &setup, relaxed, start);
     let user_limit_reached = config.expansion_limit.is_some_and(|l| l <= budget);
     if !matches!(outcome, Outcome::LimitReached(_)) || user_limit_reached {
         return (outcome, stats);
@@ -961,7 +1011,17 @@ pub fn satisficing_falling_back_after(
             .map(|l| l.saturating_sub(stats.expanded)),
         ..config.clone()
     };
-    let (outcome, more) = search(task, init, goal, &second);
+    let (outcome, more) = search_within(
+        task,
+        init,
+        goal,
+        &second,
+        None,
+        None,
+        &setup,
+        setup.relaxed_task(task, goal, &second),
+        Instant::now(),
+    );
     stats.expanded += more.expanded;
     stats.generated += more.generated;
     stats.evaluated += more.evaluated;
@@ -1005,6 +1065,9 @@ pub fn optimal_portfolio(
         lazy: true,
         ..config.clone()
     };
+    // The stages differ only in heuristic and limits: one pruning and successor generator
+    // serve both.
+    let (setup, relaxed) = Setup::new(task, init, goal, &first);
     let (outcome, mut stats) = search_within(
         task,
         init,
@@ -1012,6 +1075,9 @@ pub fn optimal_portfolio(
         &first,
         None,
         Some(PORTFOLIO_HMAX_EVALUATIONS),
+        &setup,
+        relaxed,
+        start,
     );
     if matches!(
         outcome,
@@ -1027,7 +1093,17 @@ pub fn optimal_portfolio(
             .map(|l| l.saturating_sub(stats.expanded)),
         ..first
     };
-    let (outcome, more) = search(task, init, goal, &second);
+    let (outcome, more) = search_within(
+        task,
+        init,
+        goal,
+        &second,
+        None,
+        None,
+        &setup,
+        setup.relaxed_task(task, goal, &second),
+        Instant::now(),
+    );
     stats.expanded += more.expanded;
     stats.generated += more.generated;
     stats.evaluated += more.evaluated;
