@@ -311,7 +311,7 @@ pub enum SearchArg {
 /// Heuristics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum HeuristicArg {
-    /// With A*: hmax for the first 1,000 expansions, then LM-cut under state-equation
+    /// With A*: hmax for the first 128 evaluations, then LM-cut under state-equation
     /// weights (both admissible, so the plan is optimal); with gbfs/wastar: FF with
     /// preferred operators.
     Auto,
