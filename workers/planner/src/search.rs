@@ -3,6 +3,7 @@
 //! stays optimal with admissible but inconsistent heuristics such as LM-cut.
 use crate::ground::{clear, set, test, GoalSpec, GroundTask, Operator, State};
 use crate::hash::FastMap;
+use crate::heuristics::opcount::MAX_OPERATORS_FOR_WEIGHTS;
 use crate::heuristics::relaxed::RelaxedTask;
 use crate::heuristics::{Heuristic, HeuristicKind};
 use crate::prune::{relevant_operators, Pruning};
@@ -1040,6 +1041,15 @@ pub fn satisficing_falling_back_after(
 /// restaurant's serve-water 1.0 -> 12.6 ms), 512 keeps more of hmax's waste.
 pub const PORTFOLIO_HMAX_EVALUATIONS: u64 = 128;
 
+/// Relaxed operators from which [`optimal_portfolio`] projects its relaxed task's parameters
+/// ([`RelaxedTask::projection_of`]) before the first stage rather than leave hmax to do it
+/// after [`crate::heuristics::hmax::EVALUATIONS_BEFORE_PROJECTING`] evaluations, which the
+/// first stage never reaches. On the 31-location restaurants (36,000 operators) projecting
+/// takes 21 ms and makes an hmax evaluation 0.93 -> 0.12 ms, paying for itself after about
+/// 26 evaluations; on a default restaurant (1,300 operators) it would take 1.35 ms for
+/// 0.02 ms an evaluation (`factor_dump` example).
+pub const PORTFOLIO_PROJECT_FROM_OPERATORS: usize = 10_000;
+
 /// Optimal planning with two admissible configurations in turn: A* + hmax (cheap per state,
 /// enough when the relaxation is nearly exact, e.g. single placements in small houses) for
 /// [`PORTFOLIO_HMAX_EVALUATIONS`] evaluations, then A* + LM-cut under state-equation weights
@@ -1068,6 +1078,16 @@ pub fn optimal_portfolio(
     // The stages differ only in heuristic and limits: one pruning and successor generator
     // serve both.
     let (setup, relaxed) = Setup::new(task, init, goal, &first);
+    let operators = relaxed.ops.len();
+    // Large tasks: one parameter projection, up front, for both stages (the same hmax
+    // values, and LM-cut projects anyway).
+    let projected = (operators >= PORTFOLIO_PROJECT_FROM_OPERATORS)
+        .then(|| relaxed.projection_of(task))
+        .flatten();
+    let (relaxed, projected) = match projected {
+        Some(p) => (p.clone(), Some(p)),
+        None => (relaxed, None),
+    };
     let (outcome, mut stats) = search_within(
         task,
         init,
@@ -1086,7 +1106,13 @@ pub fn optimal_portfolio(
         return (outcome, stats);
     }
     let second = SearchConfig {
-        heuristic: HeuristicKind::LmcutSeq,
+        // What `LmcutSeq` comes to on a task too large for its LP, decided on the operators
+        // before projection, as it would be without one.
+        heuristic: if operators > MAX_OPERATORS_FOR_WEIGHTS {
+            HeuristicKind::Lmcut
+        } else {
+            HeuristicKind::LmcutSeq
+        },
         time_limit: config.time_limit.map(|t| t.saturating_sub(start.elapsed())),
         expansion_limit: config
             .expansion_limit
@@ -1101,7 +1127,7 @@ pub fn optimal_portfolio(
         None,
         None,
         &setup,
-        setup.relaxed_task(task, goal, &second),
+        projected.unwrap_or_else(|| setup.relaxed_task(task, goal, &second)),
         Instant::now(),
     );
     stats.expanded += more.expanded;

@@ -146,3 +146,62 @@ fn restaurant_task_statistics() {
         }
     }
 }
+
+/// On the large restaurant's tasks (over [`PORTFOLIO_PROJECT_FROM_OPERATORS`] relaxed
+/// operators after pruning) the portfolio's hmax runs on the parameter projection from the
+/// start: the same values, so the same search, for less heuristic work.
+#[test]
+fn the_portfolio_projects_large_tasks_up_front() {
+    use foresight_planner::heuristics::relaxed::RelaxedTask;
+    use foresight_planner::prune::relevant_operators;
+    use foresight_planner::search::{optimal_portfolio, PORTFOLIO_PROJECT_FROM_OPERATORS};
+    let env =
+        restaurant::generate(4, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
+    let state = states::random_state(&env, 1).unwrap();
+    let mut planner = EnvPlanner::new(&env).unwrap();
+    let init = planner.search_state(&env, &state);
+    let hmax = SearchConfig {
+        lazy: true,
+        ..SearchConfig::default()
+    };
+    let mut compared = 0;
+    for t in env
+        .tasks
+        .tasks
+        .iter()
+        .filter(|t| t.task.id.starts_with("serve-water"))
+    {
+        let goal = planner.goal(&env, &t.task.goal).unwrap();
+        let kept = relevant_operators(&planner.task, &init, &goal).kept;
+        if RelaxedTask::with_operators(&planner.task, &goal, &kept)
+            .ops
+            .len()
+            < PORTFOLIO_PROJECT_FROM_OPERATORS
+        {
+            continue;
+        }
+        let (portfolio, stats) = optimal_portfolio(&planner.task, &init, &goal, &hmax);
+        if stats.evaluated >= 128 {
+            continue; // LM-cut took over: a different search.
+        }
+        let plain = SearchConfig {
+            heuristic: HeuristicKind::Hmax,
+            ..hmax.clone()
+        };
+        let (alone, alone_stats) = search(&planner.task, &init, &goal, &plain);
+        assert_eq!(portfolio, alone, "{}", t.task.id);
+        assert_eq!(
+            (stats.expanded, stats.evaluated),
+            (alone_stats.expanded, alone_stats.evaluated),
+            "{}",
+            t.task.id
+        );
+        assert!(
+            stats.heuristic_work * 2 < alone_stats.heuristic_work,
+            "{}: {stats:?} against {alone_stats:?}",
+            t.task.id
+        );
+        compared += 1;
+    }
+    assert!(compared > 0, "no serve-water task to compare");
+}
