@@ -97,6 +97,19 @@ pub struct SearchStats {
     pub heuristic_work: u64,
 }
 
+impl SearchStats {
+    /// Adds the counters of a later stage of the same search (its expansions, generated
+    /// and evaluated states, reopenings, heuristic work); the wall time, initial estimate
+    /// and pruning stay the caller's.
+    fn count_in(&mut self, later: &SearchStats) {
+        self.expanded += later.expanded;
+        self.generated += later.generated;
+        self.evaluated += later.evaluated;
+        self.reopened += later.reopened;
+        self.heuristic_work += later.heuristic_work;
+    }
+}
+
 /// Why a search stopped.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Outcome {
@@ -1023,11 +1036,7 @@ pub fn satisficing_falling_back_after(
         setup.relaxed_task(task, goal, &second),
         Instant::now(),
     );
-    stats.expanded += more.expanded;
-    stats.generated += more.generated;
-    stats.evaluated += more.evaluated;
-    stats.reopened += more.reopened;
-    stats.heuristic_work += more.heuristic_work;
+    stats.count_in(&more);
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)
 }
@@ -1130,11 +1139,7 @@ pub fn optimal_portfolio(
         projected.unwrap_or_else(|| setup.relaxed_task(task, goal, &second)),
         Instant::now(),
     );
-    stats.expanded += more.expanded;
-    stats.generated += more.generated;
-    stats.evaluated += more.evaluated;
-    stats.reopened += more.reopened;
-    stats.heuristic_work += more.heuristic_work;
+    stats.count_in(&more);
     stats.initial_h = stats.initial_h.max(more.initial_h);
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)
