@@ -166,6 +166,7 @@ fn lazy_evaluation_the_candidate_budget_the_prep_knobs_and_the_goal_heuristic_ar
             args.extend(["--prep-max-moved".into(), "3".into()]);
             args.push("--cost-aware-filter".into());
             args.extend(["--goal-heuristic".into(), "ff-balanced".into()]);
+            args.extend(["--prep-schedule".into(), "before-sequence".into()]);
         }
         let r = foresight(args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -192,6 +193,13 @@ fn lazy_evaluation_the_candidate_budget_the_prep_knobs_and_the_goal_heuristic_ar
         // Homes plan goals beyond a task with FF unless told otherwise.
         let goals = if lazy { "FfBalanced" } else { "Ff" };
         assert_eq!(summary["planner"]["goal_heuristic"], goals);
+        let schedule = if lazy {
+            "before-sequence"
+        } else {
+            "every-task"
+        };
+        assert_eq!(summary["planner"]["prep_schedule"], schedule);
+        assert_eq!(summary["planner"]["sequence_mix"], "distribution");
         rows(&out.join("executions.parquet"))
     };
     let (eager, lazy) = (run("eager", false), run("lazy", true));
@@ -201,6 +209,45 @@ fn lazy_evaluation_the_candidate_budget_the_prep_knobs_and_the_goal_heuristic_ar
     let tasks = |x: &[serde_json::Value]| x.iter().map(|r| r[3].clone()).collect::<Vec<_>>();
     assert_eq!(tasks(&eager), tasks(&lazy));
     assert!(lazy.iter().all(|r| r[4].as_f64().unwrap() >= 0.0));
+}
+
+/// `--sequence-mix authors`: every restaurant's 40 tasks are the authors' block (20 service,
+/// 3 solid service, 5 cleaning, 3 clearing, 9 put-back tasks), recorded in the summary.
+#[test]
+fn the_authors_sequence_mix_reaches_the_executions() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("authors");
+    let mut args = eval_args(&out, "2");
+    args[6] = "40".into();
+    args[8] = "myopic".into();
+    args.extend(["--sequence-mix".into(), "authors".into()]);
+    let r = foresight(args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["planner"]["sequence_mix"], "authors");
+    let rows = rows(&out.join("executions.parquet"));
+    assert_eq!(rows.len(), 80);
+    for env in 0..2 {
+        let kinds: Vec<String> = rows
+            .iter()
+            .filter(|r| r[1].as_u64() == Some(env))
+            .map(|r| {
+                r[3].as_str()
+                    .unwrap()
+                    .split('/')
+                    .next()
+                    .unwrap()
+                    .to_string()
+            })
+            .collect();
+        let count = |k: &[&str]| kinds.iter().filter(|x| k.contains(&x.as_str())).count();
+        assert_eq!(count(&["serve-water", "serve-coffee"]), 20, "{kinds:?}");
+        assert_eq!(count(&["serve-fruit-bowl", "serve-sandwich"]), 3);
+        assert_eq!(count(&["clean"]), 5);
+        assert_eq!(count(&["clear"]), 3);
+        assert_eq!(count(&["put-back"]), 9);
+    }
 }
 
 #[test]
@@ -274,6 +321,28 @@ fn eval_refuses_bad_flags_and_missing_models() {
         assert_eq!(c, Some(2), "{bad}: {e}");
         assert!(e.contains("--prep-min-gain"), "{bad}: {e}");
     }
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "home",
+        "--sequence-mix",
+        "authors",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("--sequence-mix"), "{e}");
+    let (c, e) = code(&[
+        "eval",
+        "--domain",
+        "restaurant",
+        "--prep-schedule",
+        "sometimes",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, Some(2), "{e}");
+    assert!(e.contains("--prep-schedule"), "{e}");
     let (c, _) = code(&[
         "eval",
         "--domain",

@@ -164,6 +164,14 @@ pub struct EvalArgs {
     /// current state). Default: any (reference.md).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub prep_max_moved: Option<u64>,
+    /// When the preparation approaches prepare: before every task (idle time between tasks,
+    /// reference.md), or once before the sequence (the authors' restaurant evaluation).
+    #[arg(long, value_enum, default_value = "every-task")]
+    pub prep_schedule: PrepScheduleArg,
+    /// How task sequences are drawn: each task from P(τ), or the authors' restaurant
+    /// blocks of 40 (20 service, 3 solid service, 5 cleaning, 3 clearing, 9 put-back tasks).
+    #[arg(long, value_enum, default_value = "distribution")]
+    pub sequence_mix: SequenceMixArg,
     /// Expansions each anticipatory candidate's search gets before it is dropped.
     #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -332,6 +340,24 @@ pub enum HeuristicArg {
     FfBalanced,
     /// hadd (inadmissible).
     Add,
+}
+
+/// When `foresight eval`'s preparation approaches prepare.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PrepScheduleArg {
+    /// Before every task of the sequence.
+    EveryTask,
+    /// Once, before the sequence's first task.
+    BeforeSequence,
+}
+
+/// How `foresight eval` draws its task sequences.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SequenceMixArg {
+    /// Each task independently from P(τ).
+    Distribution,
+    /// The authors' restaurant blocks of 40 tasks.
+    Authors,
 }
 
 /// Heuristics of `foresight eval`'s plans for goals beyond a task.

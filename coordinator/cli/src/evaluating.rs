@@ -2,7 +2,7 @@
 use crate::cli::EvalArgs;
 use crate::commands::{fail, ExitCode, Outcome};
 use anyhow::anyhow;
-use foresight_anticipate::evaluate::{Approach, SequenceSettings};
+use foresight_anticipate::evaluate::{Approach, PrepSchedule, SequenceMix, SequenceSettings};
 use foresight_anticipate::{AnticipatorySettings, PrepareSettings};
 use foresight_evaluate::{run, EvalError, EvalOptions, Source};
 use foresight_schema::Domain;
@@ -41,6 +41,11 @@ pub fn eval(a: EvalArgs) -> Outcome {
             ))
         }
     };
+    if a.sequence_mix == crate::cli::SequenceMixArg::Authors && domain != Domain::Restaurant {
+        return Err(usage(
+            "--sequence-mix authors is the authors' restaurant evaluation".into(),
+        ));
+    }
     if !a.timeout.is_finite() || a.timeout <= 0.0 {
         return Err(usage("--timeout must be positive".into()));
     }
@@ -70,6 +75,14 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 min_gain: a.prep_min_gain,
                 max_moved: a.prep_max_moved.map(|n| n as usize),
                 ..Default::default()
+            },
+            prep_schedule: match a.prep_schedule {
+                crate::cli::PrepScheduleArg::EveryTask => PrepSchedule::EveryTask,
+                crate::cli::PrepScheduleArg::BeforeSequence => PrepSchedule::BeforeSequence,
+            },
+            sequence_mix: match a.sequence_mix {
+                crate::cli::SequenceMixArg::Distribution => SequenceMix::Distribution,
+                crate::cli::SequenceMixArg::Authors => SequenceMix::Authors,
             },
         },
         timeout_s: a.timeout,

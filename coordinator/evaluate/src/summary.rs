@@ -62,6 +62,10 @@ pub struct PlannerSummary {
     pub prep_min_gain: Option<f64>,
     /// Most objects a preparation may move (`None`: any).
     pub prep_max_moved: Option<usize>,
+    /// When the preparation approaches prepare: `every-task` or `before-sequence`.
+    pub prep_schedule: String,
+    /// How the task sequences were drawn: `distribution` or `authors`.
+    pub sequence_mix: String,
 }
 
 /// `summary.json`.
@@ -260,6 +264,8 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
                 prep_min_gain: o.sequence.prepare.min_gain,
                 prep_max_moved: o.sequence.prepare.max_moved,
+                prep_schedule: o.sequence.prep_schedule.as_str().to_string(),
+                sequence_mix: o.sequence.sequence_mix.as_str().to_string(),
             }
         },
         learned_share_of_oracle_reduction_pct: share,

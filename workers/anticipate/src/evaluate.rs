@@ -7,7 +7,8 @@ use crate::planning::{PlanError, Planning};
 use crate::prepare::{prepare, Preparation, PrepareSettings};
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{SearchConfig, SearchKind};
-use foresight_schema::{Environment, State};
+use foresight_schema::{Environment, State, TaskType};
+use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -23,9 +24,10 @@ pub enum Approach {
     Myopic,
     /// Algorithm 1 with the learned estimator.
     Anticipatory,
-    /// Preparation before each task, then myopic.
+    /// Preparation (before each task, or once before the sequence: [`PrepSchedule`]), then
+    /// myopic.
     PrepMyopic,
-    /// Preparation before each task, then anticipatory.
+    /// Preparation as for `PrepMyopic`, then anticipatory.
     PrepAnticipatory,
     /// Algorithm 1 with the exact V_AP.
     OracleAnticipatory,
@@ -96,6 +98,41 @@ pub struct Execution {
     pub planned: usize,
 }
 
+/// When the preparation approaches prepare.
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum PrepSchedule {
+    /// Before every task of the sequence (reference.md: "with time before any task", idle
+    /// time between tasks).
+    #[default]
+    EveryTask,
+    /// Once, before the first task, then the whole sequence is planned without preparing
+    /// again: the authors' restaurant evaluation, which anneals one prepared state per
+    /// environment (5,000 steps) and starts every sequence of the preparation approaches
+    /// from it (`generate_prepared_state.py`, `evaluate_anticipation.py`).
+    BeforeSequence,
+}
+
+impl PrepSchedule {
+    /// The name used on the command line and in outputs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PrepSchedule::EveryTask => "every-task",
+            PrepSchedule::BeforeSequence => "before-sequence",
+        }
+    }
+
+    /// Whether a preparation comes before the task at `index` of the sequence.
+    pub fn prepares_before(self, index: usize) -> bool {
+        match self {
+            PrepSchedule::EveryTask => true,
+            PrepSchedule::BeforeSequence => index == 0,
+        }
+    }
+}
+
 /// Settings of a sequence run.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SequenceSettings {
@@ -103,6 +140,12 @@ pub struct SequenceSettings {
     pub anticipatory: AnticipatorySettings,
     /// Preparation's knobs.
     pub prepare: PrepareSettings,
+    /// When the preparation approaches prepare.
+    #[serde(default)]
+    pub prep_schedule: PrepSchedule,
+    /// How the task sequence is drawn.
+    #[serde(default)]
+    pub sequence_mix: SequenceMix,
 }
 
 /// `len` task indices drawn from the environment's distribution P(τ) with `seed`.
@@ -111,6 +154,95 @@ pub fn task_sequence(planning: &Planning, len: usize, seed: u64) -> Vec<usize> {
     (0..len)
         .map(|_| draw_task(&planning.probabilities, rng.random()))
         .collect()
+}
+
+/// How an evaluation's task sequences are drawn.
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum SequenceMix {
+    /// Each task drawn independently from P(τ) (the label weights).
+    #[default]
+    Distribution,
+    /// The authors' restaurant evaluation (`evaluate_anticipation.py`): every block of 40
+    /// tasks holds 20 service tasks (serve water or coffee, drawn with replacement), 3
+    /// solid service tasks (fruit bowl, sandwich), 5 cleaning, 3 clearing and 9 organizing
+    /// tasks (put an item back), each of those drawn without replacement, in shuffled order.
+    Authors,
+}
+
+impl SequenceMix {
+    /// The name used on the command line and in outputs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SequenceMix::Distribution => "distribution",
+            SequenceMix::Authors => "authors",
+        }
+    }
+}
+
+/// The authors' block of 40 tasks: (task types, how many, drawn with replacement).
+const AUTHORS_BLOCK: [(&[TaskType], usize, bool); 5] = [
+    (&[TaskType::ServeWater, TaskType::ServeCoffee], 20, true),
+    (
+        &[TaskType::ServeFruitBowl, TaskType::ServeSandwich],
+        3,
+        false,
+    ),
+    (&[TaskType::Clean], 5, false),
+    (&[TaskType::ClearSurface], 3, false),
+    (&[TaskType::PutBack], 9, false),
+];
+
+/// `len` task indices drawn with `seed` as `mix` says. For [`SequenceMix::Authors`] the
+/// sequence is as many shuffled blocks as it takes, cut at `len`; a group with fewer tasks
+/// than its count gives all of them and repeats the rest, and an empty group's places are
+/// drawn from P(τ). Errors when the environment has no service task (homes).
+pub fn task_sequence_mixed(
+    planning: &Planning,
+    len: usize,
+    seed: u64,
+    mix: SequenceMix,
+) -> Result<Vec<usize>, PlanError> {
+    if mix == SequenceMix::Distribution {
+        return Ok(task_sequence(planning, len, seed));
+    }
+    let tasks = &planning.env.tasks.tasks;
+    let groups: Vec<Vec<usize>> = AUTHORS_BLOCK
+        .iter()
+        .map(|(types, _, _)| {
+            (0..tasks.len())
+                .filter(|&i| types.contains(&tasks[i].task.task_type))
+                .collect()
+        })
+        .collect();
+    if groups[0].is_empty() {
+        return Err(PlanError::Setup(format!(
+            "the authors' sequence mix needs serve-water or serve-coffee tasks; {} has none",
+            planning.env.id
+        )));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(len);
+    while out.len() < len {
+        let mut block = Vec::with_capacity(40);
+        for ((_, count, with_replacement), group) in AUTHORS_BLOCK.iter().zip(&groups) {
+            if group.is_empty() {
+                block.extend((0..*count).map(|_| draw_task(&planning.probabilities, rng.random())));
+            } else if *with_replacement {
+                block.extend((0..*count).map(|_| group[rng.random_range(0..group.len())]));
+            } else {
+                let mut pool = group.clone();
+                pool.shuffle(&mut rng);
+                block.extend(pool.iter().cycle().take(*count));
+            }
+        }
+        block.shuffle(&mut rng);
+        out.extend(block);
+    }
+    out.truncate(len);
+    Ok(out)
 }
 
 /// The task a uniform draw `u` in [0, 1) picks from P(τ) (`probabilities`, in task order):
@@ -217,7 +349,13 @@ pub fn run_environment(
     )
     .map_err(|e| e.to_string())?
     .balancing_goals(job.balanced_ff);
-    let tasks = task_sequence(&planning, job.seq_len, job.tasks_seed);
+    let tasks = task_sequence_mixed(
+        &planning,
+        job.seq_len,
+        job.tasks_seed,
+        job.settings.sequence_mix,
+    )
+    .map_err(|e| e.to_string())?;
     let mut learned = model.cloned().map(crate::Learned::new);
     let mut memo = PreparationMemo::default();
     let mut all = Vec::new();
@@ -296,7 +434,9 @@ pub fn run_sequence_sharing(
         let mut prep_complete = None;
         let mut prep_declined = None;
         let mut reused_ms = 0.0;
-        if matches!(approach, Approach::PrepMyopic | Approach::PrepAnticipatory) {
+        if matches!(approach, Approach::PrepMyopic | Approach::PrepAnticipatory)
+            && settings.prep_schedule.prepares_before(k)
+        {
             let est = learned
                 .as_deref_mut()
                 .ok_or_else(|| PlanError::Estimator("preparation needs a model".into()))?;

@@ -356,6 +356,7 @@ fn sequences_run_every_approach_from_the_same_start() {
             steps: 100,
             ..Default::default()
         },
+        ..Default::default()
     };
     for a in [
         Approach::Myopic,
@@ -420,6 +421,108 @@ fn declined_preparations_leave_the_sequence_to_myopic_planning() {
         ex.iter().map(|e| e.cost).collect::<Vec<_>>()
     };
     assert_eq!(costs(&prepared), costs(&myopic));
+}
+
+/// Preparing once before the sequence (the authors' evaluation) is the first task's
+/// preparation of the every-task schedule, then myopic planning from where that task left
+/// the world, with no preparation after it.
+#[test]
+fn a_preparation_before_the_sequence_comes_once_then_myopic_planning() {
+    use foresight_anticipate::evaluate::{
+        run_sequence, task_sequence, Approach, PrepSchedule, SequenceSettings,
+    };
+    let mut p = planning(13);
+    let state = states::random_state(&p.env, 3).unwrap();
+    let tasks = task_sequence(&p, 4, 21);
+    let every = SequenceSettings {
+        prepare: PrepareSettings {
+            steps: 400,
+            seed: 5,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let once = SequenceSettings {
+        prep_schedule: PrepSchedule::BeforeSequence,
+        ..every.clone()
+    };
+    let run = |p: &mut Planning, a, s: &SequenceSettings, from: &State, tasks: &[usize]| {
+        run_sequence(p, Some(&mut AwayFromHome), a, from, tasks, s).unwrap()
+    };
+    let each = run(&mut p, Approach::PrepMyopic, &every, &state, &tasks);
+    let first = run(&mut p, Approach::PrepMyopic, &once, &state, &tasks);
+    assert!(each.iter().all(|e| e.prep_complete.is_some()));
+    assert_eq!(
+        (first[0].cost, first[0].prep_cost),
+        (each[0].cost, each[0].prep_cost)
+    );
+    assert!(first[0].prep_cost > 0, "a random state gets rearranged");
+    assert!(first[1..]
+        .iter()
+        .all(|e| e.prep_cost == 0 && e.prep_complete.is_none() && e.prep_declined.is_none()));
+    // The rest is myopic planning from the end of the first task's plan.
+    let prep = prepare(&mut p, &mut AwayFromHome, &state, &every.prepare).unwrap();
+    assert_eq!(prep.plan.cost, first[0].prep_cost);
+    let after_first = p.plan_task(&prep.plan.end, tasks[0]).unwrap();
+    let rest = run(
+        &mut p,
+        Approach::Myopic,
+        &every,
+        &after_first.end,
+        &tasks[1..],
+    );
+    let costs = |ex: &[foresight_anticipate::evaluate::Execution]| {
+        ex.iter().map(|e| e.cost).collect::<Vec<_>>()
+    };
+    assert_eq!(costs(&first[1..]), costs(&rest));
+}
+
+/// The authors' sequences: blocks of 40 with their counts per kind of task, the kinds drawn
+/// without replacement never repeated within a block, the same blocks for the same seed.
+#[test]
+fn the_authors_sequence_mix_keeps_its_counts_per_block() {
+    use foresight_anticipate::evaluate::{task_sequence_mixed, SequenceMix};
+    use foresight_schema::TaskType;
+    let p = planning(13);
+    let seq = task_sequence_mixed(&p, 80, 4, SequenceMix::Authors).unwrap();
+    assert_eq!(
+        seq,
+        task_sequence_mixed(&p, 80, 4, SequenceMix::Authors).unwrap()
+    );
+    assert_ne!(
+        seq,
+        task_sequence_mixed(&p, 80, 5, SequenceMix::Authors).unwrap()
+    );
+    let kind = |i: usize| p.env.tasks.tasks[i].task.task_type;
+    for block in seq.chunks(40) {
+        let count =
+            |types: &[TaskType]| block.iter().filter(|&&i| types.contains(&kind(i))).count();
+        assert_eq!(count(&[TaskType::ServeWater, TaskType::ServeCoffee]), 20);
+        assert_eq!(
+            count(&[TaskType::ServeFruitBowl, TaskType::ServeSandwich]),
+            3
+        );
+        assert_eq!(count(&[TaskType::Clean]), 5);
+        assert_eq!(count(&[TaskType::ClearSurface]), 3);
+        assert_eq!(count(&[TaskType::PutBack]), 9);
+        let once: BTreeSet<usize> = block
+            .iter()
+            .copied()
+            .filter(|&i| !matches!(kind(i), TaskType::ServeWater | TaskType::ServeCoffee))
+            .collect();
+        assert_eq!(once.len(), 20, "no task drawn twice without replacement");
+    }
+    // Cut at the length asked for; the distribution's draws are the plain sequence.
+    assert_eq!(
+        task_sequence_mixed(&p, 50, 4, SequenceMix::Authors)
+            .unwrap()
+            .len(),
+        50
+    );
+    assert_eq!(
+        task_sequence_mixed(&p, 7, 4, SequenceMix::Distribution).unwrap(),
+        foresight_anticipate::evaluate::task_sequence(&p, 7, 4)
+    );
 }
 
 #[test]

@@ -142,6 +142,7 @@ fn shared_preparations_change_no_execution() {
             steps: 150,
             ..Default::default()
         },
+        ..Default::default()
     };
     // The two approaches from one state, then one of them from another state (whose
     // preparations must not be taken for the first state's).
