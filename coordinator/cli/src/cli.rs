@@ -168,6 +168,14 @@ pub struct EvalArgs {
     /// reference.md), or once before the sequence (the authors' restaurant evaluation).
     #[arg(long, value_enum, default_value = "every-task")]
     pub prep_schedule: PrepScheduleArg,
+    /// Preparation's proposals also fill the jars and clean the dirty items they move (the
+    /// authors' annealing); default: moves only (reference.md).
+    #[arg(long)]
+    pub prep_fill_and_clean: bool,
+    /// Weight of V̂ in the anticipatory score, cost + W × V̂(end state): 1 in reference.md's
+    /// Algorithm 1, 5 in the authors' restaurant planner.
+    #[arg(long, default_value_t = 1.0, value_parser = non_negative_weight)]
+    pub future_weight: f64,
     /// How task sequences are drawn: each task from P(τ), or the authors' restaurant
     /// blocks of 40 (20 service, 3 solid service, 5 cleaning, 3 clearing, 9 put-back tasks).
     #[arg(long, value_enum, default_value = "distribution")]
@@ -418,6 +426,14 @@ pub struct PlanArgs {
 }
 
 /// Parses a cost that must be a finite number ≥ 0 (`--prep-min-gain`).
+fn non_negative_weight(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        Ok(_) => Err(format!("{text} is not a weight (a finite number ≥ 0)")),
+        Err(e) => Err(format!("{text}: {e}")),
+    }
+}
+
 fn non_negative_cost(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),

@@ -68,12 +68,14 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 samples: a.samples,
                 candidate_expansions: a.candidate_expansions,
                 cost_aware_filter: a.cost_aware_filter,
+                future_weight: a.future_weight,
                 ..Default::default()
             },
             prepare: PrepareSettings {
                 steps: a.prep_steps,
                 min_gain: a.prep_min_gain,
                 max_moved: a.prep_max_moved.map(|n| n as usize),
+                fill_and_clean: a.prep_fill_and_clean,
                 ..Default::default()
             },
             prep_schedule: match a.prep_schedule {

@@ -66,6 +66,10 @@ pub struct PlannerSummary {
     pub prep_schedule: String,
     /// How the task sequences were drawn: `distribution` or `authors`.
     pub sequence_mix: String,
+    /// Whether preparation's proposals also fill jars and clean dirty items.
+    pub prep_fill_and_clean: bool,
+    /// Weight of V̂ in the anticipatory score (cost + weight × V̂).
+    pub future_weight: f64,
 }
 
 /// `summary.json`.
@@ -266,6 +270,8 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 prep_max_moved: o.sequence.prepare.max_moved,
                 prep_schedule: o.sequence.prep_schedule.as_str().to_string(),
                 sequence_mix: o.sequence.sequence_mix.as_str().to_string(),
+                prep_fill_and_clean: o.sequence.prepare.fill_and_clean,
+                future_weight: o.sequence.anticipatory.future_weight,
             }
         },
         learned_share_of_oracle_reduction_pct: share,

@@ -38,8 +38,17 @@ pub struct AnticipatorySettings {
     /// V̂(myopic end).
     #[serde(default)]
     pub cost_aware_filter: bool,
+    /// Weight of V̂ in a plan's score, cost + weight × V̂(end state): 1 in reference.md's
+    /// Algorithm 1; the authors' restaurant planner uses 5 (`IMPACT_FACTOR`), so that the
+    /// expected cost of the next task stands for several tasks to come.
+    #[serde(default = "unit_weight")]
+    pub future_weight: f64,
     /// Seed of the sampling.
     pub seed: u64,
+}
+
+fn unit_weight() -> f64 {
+    1.0
 }
 
 impl Default for AnticipatorySettings {
@@ -51,6 +60,7 @@ impl Default for AnticipatorySettings {
             max_added: 2,
             candidate_expansions: CANDIDATE_EXPANSIONS,
             cost_aware_filter: false,
+            future_weight: 1.0,
             seed: 0,
         }
     }
@@ -332,9 +342,10 @@ pub fn plan(
     } else {
         estimator.estimate_near(planning, &myopic.end, &ends)?
     };
-    let mut best = (myopic.cost as f64 + myopic_estimate, None);
+    let w = settings.future_weight;
+    let mut best = (myopic.cost as f64 + w * myopic_estimate, None);
     for (k, (_, p)) in plans.iter().enumerate() {
-        let total = p.cost as f64 + end_scores[k];
+        let total = p.cost as f64 + w * end_scores[k];
         if total < best.0 {
             best = (total, Some(k));
         }

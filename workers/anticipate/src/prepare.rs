@@ -4,7 +4,7 @@
 //! the prepared one (the whole placement goal at once, else one object at a time).
 use crate::estimate::CostEstimator;
 use crate::planning::{Plan, PlanError, Planning};
-use foresight_schema::{Atom, Environment, Goal, Location, ObjectLocation, State};
+use foresight_schema::{Atom, Contents, Environment, Goal, Location, ObjectLocation, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -35,6 +35,12 @@ pub struct PrepareSettings {
     /// (docs/RESULTS.md).
     #[serde(default)]
     pub max_moved: Option<usize>,
+    /// Proposals also fill a jar they move with water and clean a dirty washable item they
+    /// move (emptied), as the authors' annealing does (`change_state`: `fill_up_jar_n_place`,
+    /// `place_n__clean_object`), so a prepared state may have full jars and clean dishes;
+    /// the plan to it then fills and washes too. Off: reference.md's proposals, moves only.
+    #[serde(default)]
+    pub fill_and_clean: bool,
 }
 
 impl Default for PrepareSettings {
@@ -47,6 +53,7 @@ impl Default for PrepareSettings {
             seed: 0,
             min_gain: None,
             max_moved: None,
+            fill_and_clean: false,
         }
     }
 }
@@ -86,19 +93,84 @@ pub struct Preparation {
 /// 0.03-0.5 s; the one goals that were solved needed 5-1,384 expansions.
 pub const WHOLE_GOAL_EXPANSIONS: u64 = 1_000;
 
-/// The placement atoms of `target` that `state` does not have yet, in object order.
-fn changed_placements(env: &Environment, state: &State, target: &State) -> Vec<Goal> {
+/// What `target` asks of each object that `state` does not have yet, in object order: its
+/// placement, water in it, clean (the last two only where [`PrepareSettings::fill_and_clean`]
+/// proposed them). Objects that already agree are left out.
+fn changed_objects(env: &Environment, state: &State, target: &State) -> Vec<Vec<Goal>> {
     env.objects
         .iter()
         .zip(state.objects.iter().zip(&target.objects))
-        .filter_map(|(o, (now, want))| match want.location {
-            ObjectLocation::In(c) if now.location != want.location => Some(Goal::Atom(Atom::At {
-                object: o.id.clone(),
-                container: env.containers[c].id.clone(),
-            })),
-            _ => None,
+        .filter_map(|(o, (now, want))| {
+            let mut parts = service_atoms(o, now, want);
+            // Filling or washing takes an object away, so its placement is asked for too.
+            if let ObjectLocation::In(c) = want.location {
+                if now.location != want.location || !parts.is_empty() {
+                    parts.insert(
+                        0,
+                        Goal::Atom(Atom::At {
+                            object: o.id.clone(),
+                            container: env.containers[c].id.clone(),
+                        }),
+                    );
+                }
+            }
+            (!parts.is_empty()).then_some(parts)
         })
         .collect()
+}
+
+/// The water and cleanliness `want` has and `now` lacks, as goal atoms.
+fn service_atoms(
+    o: &foresight_schema::MovableObject,
+    now: &foresight_schema::ObjectState,
+    want: &foresight_schema::ObjectState,
+) -> Vec<Goal> {
+    let mut parts = Vec::new();
+    let water = Some(Contents::Water);
+    if want.filled_with == water && now.filled_with != water {
+        parts.push(Goal::Atom(Atom::FilledWith {
+            object: o.id.clone(),
+            contents: Contents::Water,
+        }));
+    }
+    if now.dirty && !want.dirty {
+        parts.push(Goal::Not(Box::new(Goal::Atom(Atom::Dirty {
+            object: o.id.clone(),
+        }))));
+    }
+    parts
+}
+
+/// The goal of a preparation from `state`: [`placement_goal`] of `target`, plus the water
+/// and cleanliness `target` has and `state` lacks.
+pub fn preparation_goal(env: &Environment, state: &State, target: &State) -> Goal {
+    let Goal::And(mut parts) = placement_goal(env, target) else {
+        unreachable!("placement_goal is a conjunction")
+    };
+    for (o, (now, want)) in env
+        .objects
+        .iter()
+        .zip(state.objects.iter().zip(&target.objects))
+    {
+        parts.extend(service_atoms(o, now, want));
+    }
+    Goal::And(parts)
+}
+
+/// `s` after a proposal that moved object `o`, as [`PrepareSettings::fill_and_clean`] has
+/// it: a jar is cleaned and filled with water (when it holds nothing else), a dirty washable
+/// item is emptied and cleaned.
+fn filled_and_cleaned(env: &Environment, mut s: State, o: usize) -> State {
+    let a = &env.objects[o].attributes;
+    let x = &mut s.objects[o];
+    if a.jar && a.fillable && x.filled_with.is_none_or(|c| c == Contents::Water) {
+        x.filled_with = Some(Contents::Water);
+        x.dirty = false;
+    } else if a.washable && x.dirty {
+        x.dirty = false;
+        x.filled_with = None;
+    }
+    s
 }
 
 /// Plans from `state` to `target`'s placements with the hand free: the whole conjunction
@@ -110,7 +182,7 @@ pub fn plan_to_placements(
     state: &State,
     target: &State,
 ) -> Result<(Plan, bool), PlanError> {
-    let goal = placement_goal(&planning.env, target);
+    let goal = preparation_goal(&planning.env, state, target);
     match planning.plan_goal_within(state, &goal, "prepare", WHOLE_GOAL_EXPANSIONS) {
         Ok(plan) => return Ok((plan, true)),
         Err(PlanError::Limit { .. }) => {}
@@ -127,10 +199,10 @@ pub fn plan_one_object_at_a_time(
     state: &State,
     target: &State,
 ) -> Result<(Plan, bool), PlanError> {
-    let changed = changed_placements(&planning.env, state, target);
+    let changed = changed_objects(&planning.env, state, target);
     let mut plan = Plan::empty_at(state);
     for k in 1..=changed.len() {
-        let mut parts = changed[..k].to_vec();
+        let mut parts: Vec<Goal> = changed[..k].concat();
         parts.push(Goal::Atom(Atom::HandFree));
         match planning.plan_goal(
             &plan.end,
@@ -228,11 +300,16 @@ pub fn prepare(
         let allowed = &env.objects[o].allowed_containers;
         let c = allowed[rng.random_range(0..allowed.len())];
         let draw: f64 = rng.random();
-        let next = moved(&env, &current, o, c).filter(|n| {
-            settings
-                .max_moved
-                .is_none_or(|most| moved_count(state, n) <= most)
-        });
+        let next = moved(&env, &current, o, c)
+            .map(|n| match settings.fill_and_clean {
+                true => filled_and_cleaned(&env, n, o),
+                false => n,
+            })
+            .filter(|n| {
+                settings
+                    .max_moved
+                    .is_none_or(|most| moved_count(state, n) <= most)
+            });
         if let Some(next) = next {
             let e = match scored.get(&next) {
                 Some(&e) => e,

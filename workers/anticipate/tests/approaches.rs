@@ -3,13 +3,13 @@
 //! means a lower true cost-now + expected-next; preparation lowers the estimate and its plan
 //! reaches the prepared placements.
 use foresight_anticipate::anticipatory::{self, augmented_goal, goal_objects, perturb, Addition};
-use foresight_anticipate::prepare::{placement_goal, prepare};
+use foresight_anticipate::prepare::{placement_goal, preparation_goal, prepare};
 use foresight_anticipate::{
     AnticipatorySettings, CostEstimator, Oracle, PlanError, Planning, PrepareSettings,
 };
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{SearchConfig, SearchKind};
-use foresight_schema::{ObjectLocation, State};
+use foresight_schema::{Contents, ObjectLocation, State};
 use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
 use foresight_world::{goal, states};
 use std::collections::BTreeSet;
@@ -90,6 +90,36 @@ fn anticipatory_plans_do_the_task_and_beat_myopic_on_their_objective() {
     assert_eq!((a.plan.ops, a.added), (b.plan.ops, b.added));
 }
 
+/// A future weight scales V̂ in the objective: each decision beats the myopic plan on
+/// cost + w × V̂, and a heavier weight takes more candidates, trading cost now for V̂ later.
+#[test]
+fn the_future_weight_scales_the_estimate_in_the_objective() {
+    let mut p = planning(5);
+    let state = states::random_state(&p.env, 9).unwrap();
+    let mut taken = Vec::new();
+    for w in [1.0, 5.0] {
+        let settings = AnticipatorySettings {
+            samples: 60,
+            future_weight: w,
+            ..Default::default()
+        };
+        let mut count = 0;
+        for index in (0..p.tasks()).step_by(7) {
+            let d =
+                anticipatory::plan(&mut p, &mut AwayFromHome, &state, index, &settings).unwrap();
+            let chosen = d.plan.cost as f64 + w * d.end_estimate;
+            let myopic = d.myopic_cost as f64 + w * d.myopic_estimate;
+            assert!(chosen <= myopic, "w {w}: {chosen} > {myopic}");
+            count += usize::from(!d.added.is_empty());
+        }
+        taken.push(count);
+    }
+    assert!(
+        taken[1] > taken[0],
+        "candidates taken at w = 1 and 5: {taken:?}"
+    );
+}
+
 /// The cost-aware filter plans only candidates whose estimated gain pays for their
 /// additions' pick and place: [`AwayFromHome`] gains at most 100 per added placement, never
 /// the 200 it costs, so nothing is planned and every decision is myopic, where reference.md's
@@ -161,6 +191,79 @@ fn preparation_lowers_the_estimate_and_reaches_its_placements() {
     let goal = placement_goal(&p.env, &prep.target);
     assert!(goal::holds(&p.env, &prep.plan.end, &goal));
     prep.target.validate(&p.env).unwrap();
+}
+
+/// A synthetic estimator that wants jars full and washable items clean: 100 per jar without
+/// water and per dirty item.
+struct Unserviced;
+
+impl CostEstimator for Unserviced {
+    fn name(&self) -> &str {
+        "unserviced"
+    }
+    fn estimate(&mut self, p: &mut Planning, states: &[State]) -> Result<Vec<f64>, PlanError> {
+        Ok(states
+            .iter()
+            .map(|s| {
+                p.env
+                    .objects
+                    .iter()
+                    .zip(&s.objects)
+                    .filter(|(o, st)| {
+                        (o.attributes.jar && st.filled_with != Some(Contents::Water)) || st.dirty
+                    })
+                    .count() as f64
+                    * 100.0
+            })
+            .collect())
+    }
+}
+
+/// With `fill_and_clean` the annealing's proposals fill jars and clean dishes, and the plan
+/// to the prepared state does it (it reaches the whole preparation goal); without it a
+/// preparation only moves things, so no estimator can make it fill or clean.
+#[test]
+fn preparation_fills_and_cleans_only_when_told() {
+    let mut p = planning(11);
+    let state = states::random_state(&p.env, 4).unwrap();
+    let unserviced = |s: &State| {
+        Unserviced
+            .estimate(&mut planning(11), &[s.clone()])
+            .unwrap()[0]
+    };
+    assert!(
+        unserviced(&state) > 0.0,
+        "seed 4 has a dirty item or an empty jar"
+    );
+    for fill_and_clean in [false, true] {
+        let settings = PrepareSettings {
+            steps: 400,
+            fill_and_clean,
+            ..Default::default()
+        };
+        let prep = prepare(&mut p, &mut Unserviced, &state, &settings).unwrap();
+        prep.target.validate(&p.env).unwrap();
+        let services = |s: &State| {
+            s.objects
+                .iter()
+                .map(|o| (o.dirty, o.filled_with))
+                .collect::<Vec<_>>()
+        };
+        if fill_and_clean {
+            assert_eq!(
+                prep.target_estimate, 0.0,
+                "every jar filled, every item clean"
+            );
+            assert!(prep.complete);
+            let goal = preparation_goal(&p.env, &state, &prep.target);
+            assert!(goal::holds(&p.env, &prep.plan.end, &goal));
+            assert_eq!(unserviced(&prep.plan.end), 0.0);
+            assert!(prep.plan.cost > 0);
+        } else {
+            assert_eq!(services(&prep.target), services(&state));
+            assert_eq!(services(&prep.plan.end), services(&state));
+        }
+    }
 }
 
 /// A minimum gain declines exactly the preparations whose reached state the estimator does
