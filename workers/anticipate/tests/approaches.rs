@@ -228,7 +228,7 @@ fn preparation_fills_and_cleans_only_when_told() {
     let state = states::random_state(&p.env, 4).unwrap();
     let unserviced = |s: &State| {
         Unserviced
-            .estimate(&mut planning(11), &[s.clone()])
+            .estimate(&mut planning(11), std::slice::from_ref(s))
             .unwrap()[0]
     };
     assert!(
