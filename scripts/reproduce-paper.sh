@@ -14,7 +14,10 @@
 # evaluation's 200 samples and full sequences 20 environments take hours,
 # COST_AWARE_FILTER (1: evaluate with `foresight eval --cost-aware-filter`, about half the
 # evaluation time at some of anticipation's gain, docs/RESULTS.md; default 0: reference.md's
-# filter).
+# filter), AUTHORS_PROTOCOL (1: evaluate restaurants as the authors' code does: one
+# preparation before each sequence, proposals that fill jars and clean dishes, sequences of
+# the authors' task mix, V-hat weighted 5 in the anticipatory score; docs/RESULTS.md;
+# default 0: reference.md's protocol).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 envs=${ENVS:-500}
@@ -26,6 +29,10 @@ prep_steps=${PREP_STEPS:-5000}
 oracle_envs=${ORACLE_ENVS:-10}
 oracle_samples=${ORACLE_SAMPLES:-30}
 filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
+authors_restaurant=()
+[ "${AUTHORS_PROTOCOL:-0}" = 1 ] && authors_restaurant=(--prep-schedule before-sequence
+  --prep-fill-and-clean --sequence-mix authors --future-weight 5)
+authors_home=()
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 profile=${PROFILE:-release}   # PROFILE=quick-release: no LTO, for trying the script out
@@ -100,10 +107,11 @@ src_restaurant=(--layouts ../shared/data/restaurant/layouts.json)
 src_home=(--procthor "$out/procthor-test")
 for domain in restaurant home; do
   src="src_$domain[@]"
+  protocol="authors_$domain[@]"
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$envs" \
     --approaches myopic,anticipatory,prep-myopic,prep-anticipatory --samples "$samples" \
     --prep-steps "$prep_steps" --workers "$workers" "${!src}" "${filter[@]}" \
-    --out "$out/$domain-eval" || [ $? -eq 40 ]
+    "${!protocol}" --out "$out/$domain-eval" || [ $? -eq 40 ]
   phase "$domain evaluation"
   # The oracle row, with myopic and learned anticipatory on the same environments, tasks and
   # candidates: the learned planner's share of the oracle's reduction.
@@ -111,7 +119,7 @@ for domain in restaurant home; do
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$oracle_envs" \
     --seq-len "$oracle_seq_len" --approaches myopic,anticipatory,oracle-anticipatory \
     --samples "$oracle_samples" --workers "$workers" \
-    "${!src}" "${filter[@]}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
+    "${!src}" "${filter[@]}" "${!protocol}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
   phase "$domain oracle"
 done
 
@@ -119,7 +127,7 @@ elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"
