@@ -17,7 +17,9 @@
 # filter), AUTHORS_PROTOCOL (1: evaluate restaurants as the authors' code does: one
 # preparation before each sequence, proposals that fill jars and clean dishes, sequences of
 # the authors' task mix, V-hat weighted 5 in the anticipatory score; docs/RESULTS.md;
-# default 0: reference.md's protocol).
+# default 0: reference.md's protocol), PREP_FILL_AND_CLEAN (1: only preparation's proposals
+# as the authors' code has them, filling jars and cleaning dishes: in 30 restaurants the
+# configuration that met the paper's preparation rows, docs/RESULTS.md; default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 envs=${ENVS:-500}
@@ -31,8 +33,10 @@ oracle_samples=${ORACLE_SAMPLES:-30}
 filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
 authors_restaurant=()
 [ "${AUTHORS_PROTOCOL:-0}" = 1 ] && authors_restaurant=(--prep-schedule before-sequence
-  --prep-fill-and-clean --sequence-mix authors --future-weight 5)
+  --sequence-mix authors --future-weight 5)
 authors_home=()
+{ [ "${PREP_FILL_AND_CLEAN:-0}" = 1 ] || [ "${AUTHORS_PROTOCOL:-0}" = 1 ]; } &&
+  filter+=(--prep-fill-and-clean)
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 profile=${PROFILE:-release}   # PROFILE=quick-release: no LTO, for trying the script out
@@ -127,7 +131,7 @@ elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"
