@@ -9,7 +9,7 @@ use foresight_anticipate::{
 };
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{SearchConfig, SearchKind};
-use foresight_schema::{Contents, ObjectLocation, State};
+use foresight_schema::{Contents, Environment, MovableObject, ObjectLocation, ObjectState, State};
 use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
 use foresight_world::{goal, states};
 use std::collections::BTreeSet;
@@ -43,16 +43,26 @@ impl CostEstimator for AwayFromHome {
         Ok(states
             .iter()
             .map(|s| {
-                p.env
-                    .objects
-                    .iter()
-                    .zip(&s.objects)
-                    .filter(|(o, st)| o.home.is_some_and(|h| st.location != ObjectLocation::In(h)))
-                    .count() as f64
-                    * 100.0
+                hundred_per_object(&p.env, s, |o, st| {
+                    o.home.is_some_and(|h| st.location != ObjectLocation::In(h))
+                })
             })
             .collect())
     }
+}
+
+/// 100 for each object of `s` for which `counts` holds: the synthetic estimators' energy.
+fn hundred_per_object(
+    env: &Environment,
+    s: &State,
+    counts: impl Fn(&MovableObject, &ObjectState) -> bool,
+) -> f64 {
+    env.objects
+        .iter()
+        .zip(&s.objects)
+        .filter(|(o, st)| counts(o, st))
+        .count() as f64
+        * 100.0
 }
 
 #[test]
@@ -202,21 +212,15 @@ impl CostEstimator for Unserviced {
         "unserviced"
     }
     fn estimate(&mut self, p: &mut Planning, states: &[State]) -> Result<Vec<f64>, PlanError> {
-        Ok(states
-            .iter()
-            .map(|s| {
-                p.env
-                    .objects
-                    .iter()
-                    .zip(&s.objects)
-                    .filter(|(o, st)| {
-                        (o.attributes.jar && st.filled_with != Some(Contents::Water)) || st.dirty
-                    })
-                    .count() as f64
-                    * 100.0
-            })
-            .collect())
+        Ok(states.iter().map(|s| unserviced_cost(&p.env, s)).collect())
     }
+}
+
+/// [`Unserviced`]'s estimate of `s`.
+fn unserviced_cost(env: &Environment, s: &State) -> f64 {
+    hundred_per_object(env, s, |o, st| {
+        (o.attributes.jar && st.filled_with != Some(Contents::Water)) || st.dirty
+    })
 }
 
 /// With `fill_and_clean` the annealing's proposals fill jars and clean dishes, and the plan
@@ -226,11 +230,8 @@ impl CostEstimator for Unserviced {
 fn preparation_fills_and_cleans_only_when_told() {
     let mut p = planning(11);
     let state = states::random_state(&p.env, 4).unwrap();
-    let unserviced = |s: &State| {
-        Unserviced
-            .estimate(&mut planning(11), std::slice::from_ref(s))
-            .unwrap()[0]
-    };
+    let env = p.env.clone();
+    let unserviced = |s: &State| unserviced_cost(&env, s);
     assert!(
         unserviced(&state) > 0.0,
         "seed 4 has a dirty item or an empty jar"
