@@ -250,6 +250,34 @@ fn the_authors_sequence_mix_reaches_the_executions() {
     }
 }
 
+/// `--initial-jars-full 0`: the same tasks from initial states whose jars are all empty,
+/// recorded in the summary (the default, 0.5, too).
+#[test]
+fn the_initial_jars_probability_is_recorded_and_keeps_the_tasks() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = eval_args(&out, "1");
+        args[8] = "myopic".into();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let r = foresight(args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        (
+            summary["planner"]["initial_jars_full"].as_f64(),
+            rows(&out.join("executions.parquet")),
+        )
+    };
+    let (p_default, drawn) = run("drawn", &[]);
+    let (p_dry, dry) = run("dry", &["--initial-jars-full", "0"]);
+    assert_eq!(p_default, Some(0.5));
+    assert_eq!(p_dry, Some(0.0));
+    let tasks = |x: &[serde_json::Value]| x.iter().map(|r| r[3].clone()).collect::<Vec<_>>();
+    assert_eq!(tasks(&drawn), tasks(&dry));
+}
+
 #[test]
 fn eval_refuses_bad_flags_and_missing_models() {
     let dir = tempfile::tempdir().unwrap();
@@ -297,6 +325,19 @@ fn eval_refuses_bad_flags_and_missing_models() {
     ]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("--candidate-expansions"), "{e}");
+    for bad in ["1.5", "-0.1", "half"] {
+        let (c, e) = code(&[
+            "eval",
+            "--domain",
+            "restaurant",
+            "--initial-jars-full",
+            bad,
+            "--out",
+            o,
+        ]);
+        assert_eq!(c, Some(2), "{bad}: {e}");
+        assert!(e.contains("--initial-jars-full"), "{bad}: {e}");
+    }
     let (c, e) = code(&[
         "eval",
         "--domain",

@@ -180,6 +180,12 @@ pub struct EvalArgs {
     /// blocks of 40 (20 service, 3 solid service, 5 cleaning, 3 clearing, 9 put-back tasks).
     #[arg(long, value_enum, default_value = "distribution")]
     pub sequence_mix: SequenceMixArg,
+    /// Probability that a restaurant jar starts full of water in the initial states (each
+    /// placement and each dirty item stay as they are at any value below 1): 0.5 as in the
+    /// training states; 0 as the authors' generator, whose jars all start empty.
+    #[arg(long, default_value_t = foresight_world::states::JAR_FULL_PROBABILITY,
+          value_parser = probability, allow_negative_numbers = true)]
+    pub initial_jars_full: f64,
     /// Expansions each anticipatory candidate's search gets before it is dropped.
     #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -430,6 +436,14 @@ fn non_negative_weight(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
         Ok(_) => Err(format!("{text} is not a weight (a finite number ≥ 0)")),
+        Err(e) => Err(format!("{text}: {e}")),
+    }
+}
+
+fn probability(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        Ok(_) => Err(format!("{text} is not a probability (a number in [0, 1])")),
         Err(e) => Err(format!("{text}: {e}")),
     }
 }

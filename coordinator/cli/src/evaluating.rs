@@ -86,6 +86,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 crate::cli::SequenceMixArg::Distribution => SequenceMix::Distribution,
                 crate::cli::SequenceMixArg::Authors => SequenceMix::Authors,
             },
+            initial_jar_full_probability: a.initial_jars_full,
         },
         timeout_s: a.timeout,
         lazy: a.lazy,

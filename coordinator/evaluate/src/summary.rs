@@ -70,6 +70,8 @@ pub struct PlannerSummary {
     pub prep_fill_and_clean: bool,
     /// Weight of V̂ in the anticipatory score (cost + weight × V̂).
     pub future_weight: f64,
+    /// Probability that a restaurant jar started full of water in the initial states.
+    pub initial_jars_full: f64,
 }
 
 /// `summary.json`.
@@ -272,6 +274,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 sequence_mix: o.sequence.sequence_mix.as_str().to_string(),
                 prep_fill_and_clean: o.sequence.prepare.fill_and_clean,
                 future_weight: o.sequence.anticipatory.future_weight,
+                initial_jars_full: o.sequence.initial_jar_full_probability,
             }
         },
         learned_share_of_oracle_reduction_pct: share,

@@ -20,6 +20,9 @@ pub const CANDIDATE_EXPANSIONS: u64 = 2000;
 
 /// Knobs of the anticipatory search (defaults as reference.md).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+// An unknown field is an error, so that a stale worker binary refuses a job it cannot carry
+// out instead of dropping a setting.
+#[serde(deny_unknown_fields)]
 pub struct AnticipatorySettings {
     /// Augmented tasks sampled by focused sampling per task.
     pub samples: usize,

@@ -134,7 +134,10 @@ impl PrepSchedule {
 }
 
 /// Settings of a sequence run.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+// An unknown field is an error, so that a stale worker binary refuses a job it cannot carry
+// out instead of dropping a setting.
+#[serde(deny_unknown_fields)]
 pub struct SequenceSettings {
     /// Algorithm 1's knobs.
     pub anticipatory: AnticipatorySettings,
@@ -146,6 +149,27 @@ pub struct SequenceSettings {
     /// How the task sequence is drawn.
     #[serde(default)]
     pub sequence_mix: SequenceMix,
+    /// Probability that a restaurant jar is full of water in the initial state
+    /// ([`foresight_world::states::random_state_with`]; the same placements and dirt at any
+    /// value below 1).
+    #[serde(default = "default_initial_jar_full_probability")]
+    pub initial_jar_full_probability: f64,
+}
+
+fn default_initial_jar_full_probability() -> f64 {
+    foresight_world::states::JAR_FULL_PROBABILITY
+}
+
+impl Default for SequenceSettings {
+    fn default() -> Self {
+        SequenceSettings {
+            anticipatory: AnticipatorySettings::default(),
+            prepare: PrepareSettings::default(),
+            prep_schedule: PrepSchedule::default(),
+            sequence_mix: SequenceMix::default(),
+            initial_jar_full_probability: default_initial_jar_full_probability(),
+        }
+    }
 }
 
 /// `len` task indices drawn from the environment's distribution P(τ) with `seed`.
@@ -261,6 +285,9 @@ pub fn draw_task(probabilities: &[f64], u: f64) -> usize {
 /// One environment's share of an evaluation, the unit of work a worker process runs: every
 /// approach over the same initial state and task sequence (both drawn here from the seeds).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+// An unknown field is an error, so that a stale worker binary refuses a job it cannot carry
+// out instead of dropping a setting.
+#[serde(deny_unknown_fields)]
 pub struct EnvironmentJob {
     /// Position of the environment in the evaluation.
     pub index: usize,
@@ -337,8 +364,12 @@ pub fn run_environment(
     model: Option<&foresight_gnn::Estimator>,
     mut after_each: impl FnMut(),
 ) -> Result<Vec<Execution>, String> {
-    let initial = foresight_world::states::random_state(&job.env, job.state_seed)
-        .map_err(|e| e.to_string())?;
+    let initial = foresight_world::states::random_state_with(
+        &job.env,
+        job.state_seed,
+        job.settings.initial_jar_full_probability,
+    )
+    .map_err(|e| e.to_string())?;
     let mut planning = Planning::new(
         job.env.clone(),
         SearchConfig {

@@ -11,6 +11,9 @@ use std::collections::HashMap;
 
 /// Knobs of the annealing (defaults as reference.md).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+// An unknown field is an error, so that a stale worker binary refuses a job it cannot carry
+// out instead of dropping a setting.
+#[serde(deny_unknown_fields)]
 pub struct PrepareSettings {
     /// Annealing steps (the authors: 5,000).
     pub steps: usize,

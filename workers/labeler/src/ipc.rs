@@ -192,3 +192,45 @@ pub fn serve(service_name: &str) -> Result<(), IpcError> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Request;
+
+    /// A job with a setting this build does not know is refused when decoded (the worker
+    /// then replies `Rejected` with serde's message), so that a stale worker binary cannot
+    /// drop a setting and evaluate something else.
+    #[test]
+    fn an_evaluation_job_with_an_unknown_setting_is_refused() {
+        let env = foresight_world::restaurant::generate(
+            5,
+            foresight_world::restaurant::RestaurantSettings::default(),
+            foresight_world::restaurant::LayoutSource::Procedural,
+        )
+        .unwrap();
+        let job = foresight_anticipate::evaluate::EnvironmentJob {
+            index: 0,
+            env,
+            state_seed: 1,
+            tasks_seed: 2,
+            seq_len: 3,
+            approaches: vec![foresight_anticipate::evaluate::Approach::Myopic],
+            settings: Default::default(),
+            timeout_s: 10.0,
+            lazy: false,
+            balanced_ff: false,
+            relaxation_ignores: Vec::new(),
+            model: None,
+        };
+        let mut json = serde_json::to_value(Request::Evaluate(Box::new(job))).unwrap();
+        let back: Request = serde_json::from_value(json.clone()).unwrap();
+        assert!(matches!(back, Request::Evaluate(_)));
+        let settings = json
+            .pointer_mut("/Evaluate/settings")
+            .and_then(|s| s.as_object_mut())
+            .expect("the job's settings");
+        settings.insert("a_later_knob".into(), serde_json::json!(1));
+        let e = serde_json::from_value::<Request>(json).unwrap_err();
+        assert!(e.to_string().contains("a_later_knob"), "{e}");
+    }
+}

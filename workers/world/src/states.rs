@@ -10,7 +10,9 @@ use rand::Rng;
 
 /// Probability that a washable restaurant item starts dirty.
 pub const DIRTY_PROBABILITY: f64 = 0.5;
-/// Probability that a restaurant jar starts full of water.
+/// Probability that a restaurant jar starts full of water in [`random_state`]: ours, for the
+/// training states' variety. reference.md's random states say nothing of water and the
+/// authors' generator starts every jar empty ([`random_state_with`] with 0 draws those).
 pub const JAR_FULL_PROBABILITY: f64 = 0.5;
 
 /// The state with every object at its home container (where it was generated or imported);
@@ -42,6 +44,19 @@ pub fn initial_state(env: &Environment) -> Option<State> {
 /// found whenever the capacities admit one (a greedy draw alone can box in an object with few
 /// allowed containers, e.g. a statue in a large home).
 pub fn random_state(env: &Environment, seed: u64) -> Result<State> {
+    random_state_with(env, seed, JAR_FULL_PROBABILITY)
+}
+
+/// [`random_state`] with restaurant jars full of water with probability `jar_full_probability`
+/// (in [0, 1]). The placements and the dirt are those of [`random_state`] for any probability
+/// below 1 (each jar's draw is taken either way), so states drawn with two probabilities
+/// from one seed differ only in their water.
+pub fn random_state_with(env: &Environment, seed: u64, jar_full_probability: f64) -> Result<State> {
+    if !(0.0..=1.0).contains(&jar_full_probability) {
+        return Err(WorldError::Generation(format!(
+            "a jar's probability of starting full must be in [0, 1], not {jar_full_probability}"
+        )));
+    }
     let mut rng = derived_rng(seed, &["state", &env.id]);
     let mut load = vec![0u32; env.containers.len()];
     let mut placed: Vec<usize> = Vec::with_capacity(env.objects.len());
@@ -69,7 +84,7 @@ pub fn random_state(env: &Environment, seed: u64) -> Result<State> {
         placed.push(c);
         let restaurant = env.domain == Domain::Restaurant;
         let dirty = restaurant && o.attributes.washable && rng.random_bool(DIRTY_PROBABILITY);
-        let filled_with = (restaurant && o.attributes.jar && rng.random_bool(JAR_FULL_PROBABILITY))
+        let filled_with = (restaurant && o.attributes.jar && rng.random_bool(jar_full_probability))
             .then_some(Contents::Water);
         objects.push(ObjectState {
             // Set below from `placed`: a later object may still move this one (make_room).

@@ -252,6 +252,41 @@ fn initial_state_satisfies_put_back_and_random_states_vary() {
     assert!((0.42..0.58).contains(&p), "dirty fraction {p}");
 }
 
+/// `random_state_with`: the jars' water is the only thing its probability changes (below 1);
+/// at 0 no jar starts full, at the default it is `random_state`; outside [0, 1] an error.
+#[test]
+fn the_jar_probability_changes_only_the_water() {
+    let env =
+        restaurant::generate(9, RestaurantSettings::default(), LayoutSource::Procedural).unwrap();
+    let mut full_jars = 0;
+    for seed in 0..50 {
+        let drawn = states::random_state(&env, seed).unwrap();
+        assert_eq!(
+            drawn,
+            states::random_state_with(&env, seed, states::JAR_FULL_PROBABILITY).unwrap()
+        );
+        let dry = states::random_state_with(&env, seed, 0.0).unwrap();
+        assert!(dry.objects.iter().all(|o| o.filled_with.is_none()));
+        let mut emptied = drawn.clone();
+        for o in &mut emptied.objects {
+            full_jars += usize::from(o.filled_with.is_some());
+            o.filled_with = None;
+        }
+        assert_eq!(dry, emptied, "seed {seed}");
+        let half = states::random_state_with(&env, seed, 0.25).unwrap();
+        let mut half_emptied = half.clone();
+        half_emptied
+            .objects
+            .iter_mut()
+            .for_each(|o| o.filled_with = None);
+        assert_eq!(dry, half_emptied, "seed {seed}");
+    }
+    assert!(full_jars > 0, "the default fills some jars");
+    for bad in [-0.1, 1.5, f64::NAN] {
+        assert!(states::random_state_with(&env, 1, bad).is_err(), "{bad}");
+    }
+}
+
 /// Random states of many homes: every object placed at an allowed container, capacities kept.
 /// A greedy draw alone failed on some homes (a statue boxed in by earlier objects: found by a
 /// random property-test run in CI; one-room home 554330 failed for 10 of 50 state seeds, its
