@@ -16,7 +16,8 @@
 # evaluation time at some of anticipation's gain, docs/RESULTS.md; default 0: reference.md's
 # filter), AUTHORS_PROTOCOL (1: evaluate restaurants as the authors' code does: one
 # preparation before each sequence, proposals that fill jars and clean dishes, sequences of
-# the authors' task mix, V-hat weighted 5 in the anticipatory score; docs/RESULTS.md;
+# the authors' task mix, V-hat weighted 5 in the anticipatory score, every jar empty in the
+# initial states; docs/RESULTS.md;
 # default 0: reference.md's protocol), PREP_FILL_AND_CLEAN (1: only preparation's proposals
 # as the authors' code has them, filling jars and cleaning dishes: in 30 restaurants the
 # configuration that met the paper's preparation rows, docs/RESULTS.md; default 0).
@@ -33,7 +34,7 @@ oracle_samples=${ORACLE_SAMPLES:-30}
 filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
 authors_restaurant=()
 [ "${AUTHORS_PROTOCOL:-0}" = 1 ] && authors_restaurant=(--prep-schedule before-sequence
-  --sequence-mix authors --future-weight 5)
+  --sequence-mix authors --future-weight 5 --initial-jars-full 0)
 authors_home=()
 { [ "${PREP_FILL_AND_CLEAN:-0}" = 1 ] || [ "${AUTHORS_PROTOCOL:-0}" = 1 ]; } &&
   filter+=(--prep-fill-and-clean)
