@@ -314,53 +314,18 @@ fn eval_refuses_bad_flags_and_missing_models() {
     ]);
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("psychic"), "{e}");
-    let (c, e) = code(&[
-        "eval",
-        "--domain",
-        "restaurant",
-        "--candidate-expansions",
-        "0",
-        "--out",
-        o,
-    ]);
-    assert_eq!(c, Some(2), "{e}");
-    assert!(e.contains("--candidate-expansions"), "{e}");
-    for bad in ["1.5", "-0.1", "half"] {
-        let (c, e) = code(&[
-            "eval",
-            "--domain",
-            "restaurant",
-            "--initial-jars-full",
-            bad,
-            "--out",
-            o,
-        ]);
-        assert_eq!(c, Some(2), "{bad}: {e}");
-        assert!(e.contains("--initial-jars-full"), "{bad}: {e}");
-    }
-    let (c, e) = code(&[
-        "eval",
-        "--domain",
-        "restaurant",
-        "--prep-max-moved",
-        "0",
-        "--out",
-        o,
-    ]);
-    assert_eq!(c, Some(2), "{e}");
-    assert!(e.contains("--prep-max-moved"), "{e}");
-    for bad in ["-5", "inf", "lots"] {
-        let (c, e) = code(&[
-            "eval",
-            "--domain",
-            "restaurant",
-            "--prep-min-gain",
-            bad,
-            "--out",
-            o,
-        ]);
-        assert_eq!(c, Some(2), "{bad}: {e}");
-        assert!(e.contains("--prep-min-gain"), "{bad}: {e}");
+    // Flags whose values clap refuses: a usage error (2) naming the flag.
+    for (flag, bad_values) in [
+        ("--candidate-expansions", &["0"][..]),
+        ("--initial-jars-full", &["1.5", "-0.1", "half"]),
+        ("--prep-max-moved", &["0"]),
+        ("--prep-min-gain", &["-5", "inf", "lots"]),
+    ] {
+        for bad in bad_values {
+            let (c, e) = code(&["eval", "--domain", "restaurant", flag, bad, "--out", o]);
+            assert_eq!(c, Some(2), "{flag} {bad}: {e}");
+            assert!(e.contains(flag), "{flag} {bad}: {e}");
+        }
     }
     let (c, e) = code(&[
         "eval",

@@ -7,6 +7,48 @@ use iceoryx2::prelude::PortFactory as _;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// A small evaluation job: myopic planning of 3 tasks in a generated restaurant.
+fn myopic_evaluation_job() -> foresight_anticipate::evaluate::EnvironmentJob {
+    let env = foresight_world::restaurant::generate(
+        5,
+        foresight_world::restaurant::RestaurantSettings::default(),
+        foresight_world::restaurant::LayoutSource::Procedural,
+    )
+    .unwrap();
+    foresight_anticipate::evaluate::EnvironmentJob {
+        index: 0,
+        env,
+        state_seed: 1,
+        tasks_seed: 2,
+        seq_len: 3,
+        approaches: vec![foresight_anticipate::evaluate::Approach::Myopic],
+        settings: Default::default(),
+        timeout_s: 10.0,
+        lazy: false,
+        balanced_ff: false,
+        relaxation_ignores: Vec::new(),
+        model: None,
+    }
+}
+
+/// A job with a setting this build does not know is refused when decoded (the worker then
+/// replies `Rejected` with serde's message), so that a stale worker binary cannot drop a
+/// setting and evaluate something else.
+#[test]
+fn an_evaluation_job_with_an_unknown_setting_is_refused() {
+    let request = ipc::Request::Evaluate(Box::new(myopic_evaluation_job()));
+    let mut json = serde_json::to_value(request).unwrap();
+    let back: ipc::Request = serde_json::from_value(json.clone()).unwrap();
+    assert!(matches!(back, ipc::Request::Evaluate(_)));
+    let settings = json
+        .pointer_mut("/Evaluate/settings")
+        .and_then(|s| s.as_object_mut())
+        .expect("the job's settings");
+    settings.insert("a_later_knob".into(), serde_json::json!(1));
+    let e = serde_json::from_value::<ipc::Request>(json).unwrap_err();
+    assert!(e.to_string().contains("a_later_knob"), "{e}");
+}
+
 fn wait_reply(pending: &ipc::PendingJob) -> Reply {
     let deadline = Instant::now() + Duration::from_secs(120);
     loop {
@@ -70,26 +112,7 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
     );
 
     // An evaluation job: the same executions as the library computes in this process.
-    let env = foresight_world::restaurant::generate(
-        5,
-        foresight_world::restaurant::RestaurantSettings::default(),
-        foresight_world::restaurant::LayoutSource::Procedural,
-    )
-    .unwrap();
-    let eval = foresight_anticipate::evaluate::EnvironmentJob {
-        index: 0,
-        env,
-        state_seed: 1,
-        tasks_seed: 2,
-        seq_len: 3,
-        approaches: vec![foresight_anticipate::evaluate::Approach::Myopic],
-        settings: Default::default(),
-        timeout_s: 10.0,
-        lazy: false,
-        balanced_ff: false,
-        relaxation_ignores: Vec::new(),
-        model: None,
-    };
+    let eval = myopic_evaluation_job();
     let pending =
         ipc::send_request(&client, &ipc::Request::Evaluate(Box::new(eval.clone()))).unwrap();
     let Reply::Evaluated(Ok(executions)) = wait_reply(&pending) else {
