@@ -111,11 +111,16 @@ pub fn plan(a: PlanArgs) -> Outcome {
                 | HeuristicArg::Hmax
                 | HeuristicArg::Auto
         );
+    // What the search built of the task's shared structures (the relaxation, successor
+    // generator and parameter projection over all operators) is per-environment work, which
+    // a sweep's later searches reuse: counted with the index, not the search.
+    let shared = task.shared_build_time().as_secs_f64() * 1000.0;
+    let search_ms = (stats.micros as f64 / 1000.0 - shared).max(0.0);
     let stats_json = serde_json::json!({
         "expanded": stats.expanded, "generated": stats.generated, "evaluated": stats.evaluated,
-        "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": stats.micros as f64 / 1000.0,
+        "reopened": stats.reopened, "initial_h": stats.initial_h, "search_ms": search_ms,
         "parse_ms": parsed.as_secs_f64() * 1000.0, "ground_ms": grounded.as_secs_f64() * 1000.0,
-        "index_ms": indexed.as_secs_f64() * 1000.0,
+        "index_ms": indexed.as_secs_f64() * 1000.0 + shared,
         "operators": task.operators.len(), "atoms": task.atoms.len(),
         "pruned_operators": stats.pruned_operators, "heuristic_work": stats.heuristic_work,
     });

@@ -395,11 +395,22 @@ impl GroundTask {
 
     /// Builds the operator indices that every search of this task reads (operators and atoms
     /// by atom and object) now, rather than in the first search: per-environment work like
-    /// grounding, for callers that time the two apart. The relaxation and successor generator
-    /// over all operators wait for a search that keeps every operator ([`TaskIndex`]).
-    /// Interning a new atom afterwards drops them all again.
+    /// grounding, for callers that time the two apart. The relaxation, successor generator
+    /// and parameter projection over all operators wait for a search that needs them
+    /// ([`TaskIndex`]; [`GroundTask::shared_build_time`] says how long they took). Interning a
+    /// new atom afterwards drops them all again.
     pub fn build_index(&self) {
         self.index();
+    }
+
+    /// Time spent so far building the per-task structures that searches share and build on
+    /// first use (the relaxation, successor generator and parameter projection over all
+    /// operators): per-environment work like grounding, which the first search of a task
+    /// pays and the others reuse.
+    pub fn shared_build_time(&self) -> std::time::Duration {
+        self.index
+            .get()
+            .map_or(std::time::Duration::ZERO, |i| i.lazy_build_time())
     }
 
     /// The indices over this task's operators that every search reads (see [`TaskIndex`]).

@@ -3,15 +3,20 @@
 //! shared by every search: before each search, rebuilding them was about half of home
 //! labelling, where pruning keeps every operator and searches expand a handful of states.
 use crate::ground::GroundTask;
-use crate::heuristics::relaxed::RelaxedBase;
+use crate::heuristics::relaxed::{ProjectedBase, RelaxedBase};
 use crate::rows::Rows;
 use crate::search::SuccessorGenerator;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 
 /// What every search of a task reads: operators by atom and atoms by object; and, built by
 /// the first search that keeps every operator (pruning keeps them all in homes, almost never
 /// in restaurants, where building them for nothing was a tenth of a 31-location `plan`), the
-/// relaxation and the successor generator over all operators.
+/// relaxation and the successor generator over all operators; and, built by the first large
+/// search of the optimal portfolio, the parameter projection of every operator. How long
+/// those three took is counted ([`TaskIndex::lazy_build_time`]; approximate where threads
+/// build them at once).
 #[derive(Debug, Clone)]
 pub(crate) struct TaskIndex {
     /// For each atom, the operators adding it, ascending.
@@ -29,6 +34,20 @@ pub(crate) struct TaskIndex {
     relaxed: OnceLock<RelaxedBase>,
     /// Applicable-operator lookup over every operator ([`TaskIndex::successors`]).
     successors: OnceLock<SuccessorGenerator>,
+    /// The parameter projection of every operator ([`TaskIndex::projected`]).
+    projected: OnceLock<Option<ProjectedBase>>,
+    /// Nanoseconds spent building the three above.
+    lazy_nanos: Nanos,
+}
+
+/// A counter of nanoseconds that threads add to (cloned with its value).
+#[derive(Debug, Default)]
+struct Nanos(AtomicU64);
+
+impl Clone for Nanos {
+    fn clone(&self) -> Self {
+        Nanos(AtomicU64::new(self.0.load(Ordering::Relaxed)))
+    }
 }
 
 impl TaskIndex {
@@ -70,19 +89,52 @@ impl TaskIndex {
             only_deleted_by_users,
             relaxed: OnceLock::new(),
             successors: OnceLock::new(),
+            projected: OnceLock::new(),
+            lazy_nanos: Nanos::default(),
         }
     }
 
     /// The delete relaxation of every operator of `task` (the task this index is of).
     pub(crate) fn relaxed(&self, task: &GroundTask) -> &RelaxedBase {
-        self.relaxed.get_or_init(|| RelaxedBase::new(task))
+        self.relaxed
+            .get_or_init(|| self.timed(|| RelaxedBase::new(task)))
+    }
+
+    /// The parameter projection of every operator of `task` (the task this index is of),
+    /// from which large searches cut theirs; `None` where projecting merges little.
+    pub(crate) fn projected(&self, task: &GroundTask) -> Option<&ProjectedBase> {
+        self.projected
+            .get_or_init(|| self.timed(|| ProjectedBase::new(task)))
+            .as_ref()
     }
 
     /// Applicable-operator lookup over every operator of `task` (the task this index is of).
     pub(crate) fn successors(&self, task: &GroundTask) -> &SuccessorGenerator {
         self.successors.get_or_init(|| {
-            let all: Vec<u32> = (0..task.operators.len() as u32).collect();
-            SuccessorGenerator::new(task, &all)
+            self.timed(|| {
+                let all: Vec<u32> = (0..task.operators.len() as u32).collect();
+                SuccessorGenerator::new(task, &all)
+            })
         })
+    }
+
+    /// `build()`, its time added to the time spent building shared structures.
+    fn timed<T>(&self, build: impl FnOnce() -> T) -> T {
+        let before = self.lazy_nanos.0.load(Ordering::Relaxed);
+        let start = Instant::now();
+        let built = build();
+        let elapsed = start.elapsed().as_nanos() as u64;
+        // A nested build (the projection reads the relaxation) has added its own time
+        // meanwhile: count it once.
+        let nested = self.lazy_nanos.0.load(Ordering::Relaxed) - before;
+        self.lazy_nanos
+            .0
+            .fetch_add(elapsed.saturating_sub(nested), Ordering::Relaxed);
+        built
+    }
+
+    /// Time spent building the shared structures so far.
+    pub(crate) fn lazy_build_time(&self) -> Duration {
+        Duration::from_nanos(self.lazy_nanos.0.load(Ordering::Relaxed))
     }
 }

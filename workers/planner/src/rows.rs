@@ -42,6 +42,11 @@ impl Rows {
         self.start.push(self.items.len() as u32);
     }
 
+    /// Number of items in all rows, the open one included.
+    pub(crate) fn items_len(&self) -> usize {
+        self.items.len()
+    }
+
     /// Number of closed rows.
     pub(crate) fn len(&self) -> usize {
         self.start.len() - 1

@@ -169,9 +169,32 @@ pub fn search_with_work_limit(
 /// share one).
 struct Setup {
     pruning: Pruning,
-    /// The successor generator of the kept operators; `None` when every operator is kept
-    /// (homes), where the task's shared one serves.
+    /// The successor generator of the kept operators; `None` where the task's shared one
+    /// serves: when every operator is kept (homes), or nearly every one (see `kept_mask`).
     own_successors: Option<SuccessorGenerator>,
+    /// Where pruning leaves out only a few operators (at most a tenth: a 31-location
+    /// restaurant's water and cleaning tasks keep 36,000 of 38,000), the shared generator's
+    /// answers filtered by this mask (per operator: kept) instead of a generator of the kept
+    /// operators, which took a millisecond to build there. The same operators in the same
+    /// order either way.
+    kept_mask: Option<Vec<bool>>,
+}
+
+/// The applicable-operator lookup of one search: a generator, and which of its operators
+/// the search may use (`None`: all).
+pub(crate) struct Successors<'a> {
+    generator: &'a SuccessorGenerator,
+    kept: Option<&'a [bool]>,
+}
+
+impl Successors<'_> {
+    /// The operators applicable in `s` that the search may use, ascending.
+    fn applicable(&self, task: &GroundTask, s: &State, out: &mut Vec<u32>) {
+        self.generator.applicable(task, s, out);
+        if let Some(kept) = self.kept {
+            out.retain(|&o| kept[o as usize]);
+        }
+    }
 }
 
 impl Setup {
@@ -182,19 +205,36 @@ impl Setup {
         goal: &GoalSpec,
         config: &SearchConfig,
     ) -> (Self, RelaxedTask) {
+        let setup = Self::pruned(task, init, goal, config);
+        let relaxed = setup.relaxed_task(task, goal, config);
+        (setup, relaxed)
+    }
+
+    /// The pruning and successor generator alone, for a caller that makes its relaxed
+    /// task otherwise.
+    fn pruned(task: &GroundTask, init: &State, goal: &GoalSpec, config: &SearchConfig) -> Self {
         let pruning = if config.prune_objects {
             relevant_operators(task, init, goal)
         } else {
             Pruning::none(task)
         };
-        let own_successors = (pruning.kept.len() != task.operators.len())
-            .then(|| SuccessorGenerator::new(task, &pruning.kept));
-        let setup = Self {
+        let (all, kept) = (task.operators.len(), pruning.kept.len());
+        let mut kept_mask = None;
+        let mut own_successors = None;
+        if kept * 10 >= all * 9 && kept != all {
+            let mut mask = vec![false; all];
+            for &o in &pruning.kept {
+                mask[o as usize] = true;
+            }
+            kept_mask = Some(mask);
+        } else if kept != all {
+            own_successors = Some(SuccessorGenerator::new(task, &pruning.kept));
+        }
+        Self {
             pruning,
             own_successors,
-        };
-        let relaxed = setup.relaxed_task(task, goal, config);
-        (setup, relaxed)
+            kept_mask,
+        }
     }
 
     /// The relaxed task of the kept operators, under `config`'s relaxation. Made again for a
@@ -234,10 +274,14 @@ fn search_within(
         ..SearchStats::default()
     };
     let mut h: Box<dyn Heuristic> = config.heuristic.build_projecting(relaxed, task, goal);
-    let successors = match &setup.own_successors {
-        Some(own) => own,
-        None => task.index().successors(task),
+    let successors = Successors {
+        generator: match &setup.own_successors {
+            Some(own) => own,
+            None => task.index().successors(task),
+        },
+        kept: setup.kept_mask.as_deref(),
     };
+    let successors = &successors;
     let runner = match (config.kind, config.lazy) {
         (SearchKind::Astar, true) => run_deferred,
         (_, true) => run_lazy,
@@ -437,7 +481,7 @@ impl Limits {
 #[allow(clippy::too_many_arguments)]
 fn run(
     task: &GroundTask,
-    successors: &SuccessorGenerator,
+    successors: &Successors<'_>,
     init: &State,
     goal: &GoalSpec,
     config: &SearchConfig,
@@ -609,7 +653,7 @@ fn successor_bounds(
 #[allow(clippy::too_many_arguments)]
 fn run_deferred(
     task: &GroundTask,
-    successors: &SuccessorGenerator,
+    successors: &Successors<'_>,
     init: &State,
     goal: &GoalSpec,
     config: &SearchConfig,
@@ -813,7 +857,7 @@ fn plan_to(task: &GroundTask, nodes: &[Node], id: usize) -> Outcome {
 #[allow(clippy::too_many_arguments)]
 fn run_lazy(
     task: &GroundTask,
-    successors: &SuccessorGenerator,
+    successors: &Successors<'_>,
     init: &State,
     goal: &GoalSpec,
     config: &SearchConfig,
@@ -1056,7 +1100,10 @@ pub const PORTFOLIO_HMAX_EVALUATIONS: u64 = 128;
 /// first stage never reaches. On the 31-location restaurants (36,000 operators) projecting
 /// takes 21 ms and makes an hmax evaluation 0.93 -> 0.12 ms, paying for itself after about
 /// 26 evaluations; on a default restaurant (1,300 operators) it would take 1.35 ms for
-/// 0.02 ms an evaluation (`factor_dump` example).
+/// 0.02 ms an evaluation (`factor_dump` example). A search whose pruning keeps this many
+/// operators cuts its projection from the task's projection of every operator instead
+/// ([`RelaxedTask::projection_for`], about 1 ms; the task's is made once, by the first such
+/// search, and counted as the task's, [`GroundTask::shared_build_time`]).
 pub const PORTFOLIO_PROJECT_FROM_OPERATORS: usize = 10_000;
 
 /// Optimal planning with two admissible configurations in turn: A* + hmax (cheap per state,
@@ -1086,16 +1133,29 @@ pub fn optimal_portfolio(
     };
     // The stages differ only in heuristic and limits: one pruning and successor generator
     // serve both.
-    let (setup, relaxed) = Setup::new(task, init, goal, &first);
-    let operators = relaxed.ops.len();
+    let setup = Setup::pruned(task, init, goal, &first);
     // Large tasks: one parameter projection, up front, for both stages (the same hmax
-    // values, and LM-cut projects anyway).
-    let projected = (operators >= PORTFOLIO_PROJECT_FROM_OPERATORS)
-        .then(|| relaxed.projection_of(task))
+    // values, and LM-cut projects anyway), cut from the task's projection of every operator
+    // where it has one (made once per task, as grounding is; a cut costs about a millisecond,
+    // so it pays even where relevance leaves fewer operators than projecting one search's
+    // relaxation would pay for).
+    let cut = (first.relaxation_ignores.is_empty()
+        && setup.pruning.kept.len() >= PORTFOLIO_PROJECT_FROM_OPERATORS)
+        .then(|| RelaxedTask::projection_for(task, goal, &setup.pruning))
         .flatten();
-    let (relaxed, projected) = match projected {
-        Some(p) => (p.clone(), Some(p)),
-        None => (relaxed, None),
+    let (relaxed, projected, operators) = match cut {
+        Some((p, operators)) => (p.clone(), Some(p), operators),
+        None => {
+            let relaxed = setup.relaxed_task(task, goal, &first);
+            let operators = relaxed.ops.len();
+            let projected = (operators >= PORTFOLIO_PROJECT_FROM_OPERATORS)
+                .then(|| relaxed.projection_of(task))
+                .flatten();
+            match projected {
+                Some(p) => (p.clone(), Some(p), operators),
+                None => (relaxed, None, operators),
+            }
+        }
     };
     let (outcome, mut stats) = search_within(
         task,
@@ -1143,4 +1203,62 @@ pub fn optimal_portfolio(
     stats.initial_h = stats.initial_h.max(more.initial_h);
     stats.micros = start.elapsed().as_micros() as u64;
     (outcome, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{apply_into, SearchConfig, Setup, SuccessorGenerator, Successors};
+    use crate::world::EnvPlanner;
+    use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
+    use foresight_world::states;
+
+    /// Where pruning keeps nearly every operator, the shared generator filtered by the kept
+    /// mask answers exactly what a generator of the kept operators does, in the same order,
+    /// along a walk through the states those operators reach.
+    #[test]
+    fn the_kept_mask_gives_what_a_generator_of_the_kept_operators_gives() {
+        let env =
+            restaurant::generate(4, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
+        let mut planner = EnvPlanner::new(&env).unwrap();
+        let state = states::random_state(&env, 6).unwrap();
+        let init = planner.search_state(&env, &state);
+        let goals: Vec<_> = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| planner.goal(&env, &t.task.goal).unwrap())
+            .collect();
+        let task = &planner.task;
+        let (mut masked, mut compared) = (0, 0);
+        for goal in goals {
+            let setup = Setup::pruned(task, &init, &goal, &SearchConfig::default());
+            let Some(mask) = setup.kept_mask.as_deref() else {
+                continue;
+            };
+            masked += 1;
+            let own = SuccessorGenerator::new(task, &setup.pruning.kept);
+            let filtered = Successors {
+                generator: task.index().successors(task),
+                kept: Some(mask),
+            };
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            let mut s = init.clone();
+            let mut next = Vec::new();
+            for step in 0..15 {
+                own.applicable(task, &s, &mut a);
+                filtered.applicable(task, &s, &mut b);
+                assert_eq!(a, b);
+                assert!(a
+                    .iter()
+                    .all(|o| setup.pruning.kept.binary_search(o).is_ok()));
+                compared += 1;
+                let Some(&o) = a.get((step * 7) % a.len().max(1)) else {
+                    break;
+                };
+                apply_into(&s, &task.operators[o as usize], &mut next);
+                std::mem::swap(&mut s, &mut next);
+            }
+        }
+        assert!(masked >= 3 && compared > 40, "{masked} {compared}");
+    }
 }

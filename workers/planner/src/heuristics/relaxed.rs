@@ -10,6 +10,8 @@ use std::collections::BinaryHeap;
 
 mod factor;
 
+pub(crate) use factor::ProjectedBase;
+
 /// Cost of an unreached fact.
 pub const INFINITE: u64 = u64::MAX;
 

@@ -19,11 +19,12 @@
 //! Leaving predicates out ([`RelaxedTask::without_predicates`]) drops their atoms from the
 //! relaxation and merges the operators left alike: homes' load counters.
 use super::{progress_at_start, RelaxedOp, RelaxedTask};
-use crate::ground::GroundTask;
+use crate::ground::{GoalSpec, GroundTask};
 use crate::hash::{FastMap, FastSet, WordHasher};
 use crate::rows::Rows;
 use std::collections::HashMap;
 use std::hash::Hasher;
+use std::sync::Arc;
 
 /// Stands for a projected argument, and for "no schema" (goal and Q operators).
 const NONE: u32 = u32::MAX;
@@ -128,8 +129,9 @@ impl Op {
 pub(crate) struct Projection {
     /// Per operator of the projected task: indices into `member_pre` / `member_original`.
     members: Rows,
-    member_pre: Rows,
-    member_original: Vec<Option<u32>>,
+    /// Shared with the projections cut from a task's [`ProjectedBase`].
+    member_pre: Arc<Rows>,
+    member_original: Arc<Vec<Option<u32>>>,
 }
 
 impl Projection {
@@ -238,6 +240,12 @@ impl RelaxedTask {
             // Already stands for another task's operators (one level of members only).
             return None;
         }
+        self.projection_of_worth(task).then(|| self.project(task))
+    }
+
+    /// Whether a first pass over hashes finds that projecting would merge at least a tenth
+    /// of the operators.
+    fn projection_of_worth(&self, task: &GroundTask) -> bool {
         let args_of = |f: u32| -> &[u32] {
             self.atom_of_fact(f as usize)
                 .map_or(&[], |a| task.atoms[a].1.as_slice())
@@ -282,10 +290,7 @@ impl RelaxedTask {
                 *seen += 1;
             }
         }
-        if mergeable * 10 < self.ops.len() {
-            return None;
-        }
-        Some(self.project(task))
+        mergeable * 10 >= self.ops.len()
     }
 
     /// The atom fact `f` stands for: itself, or the atom a complement fact negates; `None`
@@ -384,6 +389,12 @@ impl RelaxedTask {
     }
 
     fn project(&self, task: &GroundTask) -> RelaxedTask {
+        self.project_naming_q_objects(task).0
+    }
+
+    /// [`RelaxedTask::project`], and per operator of the projection the object a Q
+    /// operator reaches its fact for (`NONE` for the other operators).
+    fn project_naming_q_objects(&self, task: &GroundTask) -> (RelaxedTask, Vec<u32>) {
         let atoms = self.atoms;
         let mut predicates: HashMap<&str, u32> = HashMap::new();
         // Predicate of each fact (complements flagged by the top bit) and its arguments;
@@ -552,7 +563,8 @@ impl RelaxedTask {
                     if q_reached_by.insert((id, p)) {
                         scratch.clear();
                         scratch.extend(ops[i].pre().iter().copied().filter(|f| mentions(f)));
-                        q_ops.push(Op::new(NONE, 0, None, NONE, &[], &scratch, &[id]));
+                        // Its object as its one argument ([`ProjectedBase`] reads it).
+                        q_ops.push(Op::new(NONE, 0, None, NONE, &[p], &scratch, &[id]));
                     }
                     q = Some(id);
                 }
@@ -586,7 +598,10 @@ impl RelaxedTask {
         let (mut pre, mut add) = (Rows::new(), Rows::new());
         let mut members = Rows::new();
         let mut relaxed_ops = Vec::with_capacity(ops.len());
+        let mut q_objects = Vec::with_capacity(ops.len());
         for op in ops {
+            let is_q = op.action == NONE && op.original.is_none() && op.me == NONE;
+            q_objects.push(if is_q { op.args()[0] } else { NONE });
             if op.original.is_none() {
                 members.extend(op.stands_for().iter().copied());
             }
@@ -600,7 +615,10 @@ impl RelaxedTask {
                 original: op.original,
             });
         }
-        self.standing_for(relaxed_ops, facts, pre, add, members)
+        (
+            self.standing_for(relaxed_ops, facts, pre, add, members),
+            q_objects,
+        )
     }
 
     /// A task over this one's facts (and `facts - self.facts` new ones) whose operators
@@ -626,10 +644,197 @@ impl RelaxedTask {
             add,
             projection: Some(Box::new(Projection {
                 members,
-                member_pre: self.pre.clone(),
-                member_original: self.ops.iter().map(|o| o.original).collect(),
+                member_pre: Arc::new(self.pre.clone()),
+                member_original: Arc::new(self.ops.iter().map(|o| o.original).collect()),
             })),
         }
+    }
+}
+
+/// The parameter projection of every operator of a task, without a goal: built once per task
+/// ([`crate::index::TaskIndex::projected`]) so that a search cuts its own projection from it
+/// ([`RelaxedTask::projection_for`]) instead of projecting its relaxation again. Projecting
+/// a 31-location restaurant's 36,000 operators took 17-32 ms, most of a search of a clean
+/// or serve-water task there.
+#[derive(Debug, Clone)]
+pub(crate) struct ProjectedBase {
+    /// The projection (no goal operators; its projection's members are grounded operators).
+    task: RelaxedTask,
+    /// For each fact, the operators of `task` adding it.
+    producers: Rows,
+    /// Per operator of `task`, the object a Q operator reaches its fact for (`NONE` for the
+    /// others).
+    q_object: Vec<u32>,
+}
+
+impl ProjectedBase {
+    /// The projection of every operator of `task`; `None` where it merges less than a tenth
+    /// of them.
+    pub(crate) fn new(task: &GroundTask) -> Option<Self> {
+        let base = task.index().relaxed(task);
+        let atoms = task.atoms.len();
+        let every = RelaxedTask {
+            ops: base
+                .cost
+                .iter()
+                .enumerate()
+                .map(|(i, &cost)| RelaxedOp {
+                    cost,
+                    original: Some(i as u32),
+                })
+                .collect(),
+            facts: atoms + 2 + base.complements.len(),
+            atoms,
+            complements: base.complements.clone(),
+            true_fact: atoms as u32,
+            goal_fact: atoms as u32 + 1,
+            progress_at_start: Vec::new(),
+            pre: base.pre.clone(),
+            add: base.add.clone(),
+            consumers: Rows::new(),
+            projection: None,
+        };
+        // Projected straight away: the hash pass of `projection_of_worth` took a fifth as
+        // long as projecting a 31-location restaurant, where projecting always pays. Only
+        // searches without relaxation changes (not homes') come here.
+        let (projected, q_object) = every.project_naming_q_objects(task);
+        if projected.ops.len() * 10 > every.ops.len() * 9 {
+            return None;
+        }
+        Some(Self {
+            producers: projected.add.transpose(projected.facts),
+            task: projected,
+            q_object,
+        })
+    }
+}
+
+impl RelaxedTask {
+    /// The parameter projection of the relaxation that [`RelaxedTask::with_operators`] gives
+    /// for `goal` and the operators `pruning` keeps, cut from the task's projection of every
+    /// operator: the same hmax, hadd and FF values and helpful actions (pruning leaves out
+    /// every operator of its objects, so a projected operator keeps the members and a Q
+    /// fact the objects that are left), an admissible LM-cut. Also the number of operators
+    /// of that relaxation before projecting. `None` where the task has no worthwhile
+    /// projection or the goal negates an atom that no operator does.
+    pub(crate) fn projection_for(
+        task: &GroundTask,
+        goal: &GoalSpec,
+        pruning: &crate::prune::Pruning,
+    ) -> Option<(RelaxedTask, usize)> {
+        let index = task.index();
+        let base = index.projected(task)?;
+        let complement = &index.relaxed(task).complement;
+        if goal
+            .clauses
+            .iter()
+            .flat_map(|(_, n)| n.iter())
+            .any(|&a| complement[a as usize] == u32::MAX)
+        {
+            return None;
+        }
+        let t = &base.task;
+        let projection = t.projection.as_ref()?;
+        let mut kept = vec![false; task.operators.len()];
+        for &o in &pruning.kept {
+            kept[o as usize] = true;
+        }
+        let mut removed = vec![false; task.objects.len()];
+        for &o in &pruning.removed_objects {
+            removed[o as usize] = true;
+        }
+        let kept_member =
+            |m: u32| projection.member_original[m as usize].is_some_and(|g| kept[g as usize]);
+        let n = t.ops.len();
+        let alive: Vec<bool> = (0..n)
+            .map(|o| match t.ops[o].original {
+                Some(g) => kept[g as usize],
+                None if base.q_object[o] != NONE => !removed[base.q_object[o] as usize],
+                None => projection.members.get(o).iter().any(|&m| kept_member(m)),
+            })
+            .collect();
+        let mut goal_pre = Rows::new();
+        for (pos, neg) in &goal.clauses {
+            super::push_precondition(&mut goal_pre, pos, neg, complement, t.true_fact);
+        }
+        // Backward relevance from the goal, as every relaxation of a search has it.
+        let mut fact_needed = vec![false; t.facts];
+        let mut op_needed = vec![false; n];
+        let mut stack: Vec<u32> = Vec::new();
+        for k in 0..goal_pre.len() {
+            for &p in goal_pre.get(k) {
+                if !std::mem::replace(&mut fact_needed[p as usize], true) {
+                    stack.push(p);
+                }
+            }
+        }
+        while let Some(f) = stack.pop() {
+            for &o in base.producers.get(f as usize) {
+                let o = o as usize;
+                if alive[o] && !std::mem::replace(&mut op_needed[o], true) {
+                    for &p in t.pre_of(o) {
+                        if !std::mem::replace(&mut fact_needed[p as usize], true) {
+                            stack.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        let (mut pre, mut add, mut members) = (Rows::new(), Rows::new(), Rows::new());
+        let mut ops = Vec::new();
+        // Operators of the relaxation before projecting: the grounded ones kept, and the goal's.
+        let mut unprojected = goal_pre.len();
+        for o in (0..n).filter(|&o| op_needed[o]) {
+            pre.extend(t.pre_of(o).iter().copied());
+            pre.close();
+            add.extend(t.adds_of(o).iter().copied());
+            add.close();
+            if t.ops[o].original.is_some() {
+                unprojected += 1;
+            } else {
+                let before = members.items_len();
+                members.extend(
+                    projection
+                        .members
+                        .get(o)
+                        .iter()
+                        .copied()
+                        .filter(|&m| kept_member(m)),
+                );
+                unprojected += members.items_len() - before;
+            }
+            members.close();
+            ops.push(t.ops[o].clone());
+        }
+        for k in 0..goal_pre.len() {
+            pre.extend(goal_pre.get(k).iter().copied());
+            pre.close();
+            add.push(t.goal_fact);
+            add.close();
+            members.close();
+            ops.push(RelaxedOp {
+                cost: 0,
+                original: None,
+            });
+        }
+        let relaxed = RelaxedTask {
+            ops,
+            facts: t.facts,
+            atoms: t.atoms,
+            complements: t.complements.clone(),
+            true_fact: t.true_fact,
+            goal_fact: t.goal_fact,
+            progress_at_start: progress_at_start(&pre),
+            consumers: pre.transpose(t.facts),
+            pre,
+            add,
+            projection: Some(Box::new(Projection {
+                members,
+                member_pre: Arc::clone(&projection.member_pre),
+                member_original: Arc::clone(&projection.member_original),
+            })),
+        };
+        Some((relaxed, unprojected))
     }
 }
 
@@ -638,7 +843,7 @@ mod tests {
     use super::super::RelaxedTask;
     use crate::ground::{GoalSpec, GroundTask, Operator, State};
     use crate::heuristics::HeuristicKind;
-    use crate::prune::relevant_operators;
+    use crate::prune::{relevant_operators, Pruning};
     use crate::search::{applicable, apply_into, is_goal, search, SearchConfig, SearchKind};
     use crate::world::EnvPlanner;
     use foresight_schema::Environment;
@@ -743,6 +948,75 @@ mod tests {
         assert!(
             compared > 100 && smaller > 3 && lmcut_checked > 5,
             "{compared} {smaller} {lmcut_checked}"
+        );
+    }
+
+    /// The projection a search cuts from its task's projection of every operator gives what
+    /// projecting its own relaxation gives: the same hmax, hadd and FF values and helpful
+    /// actions from random reachable states, and the operator count of that relaxation; on
+    /// a large restaurant's tasks, whose pruning leaves out objects (so members and Q
+    /// operators of removed objects must go) or nothing.
+    #[test]
+    fn projection_cut_from_the_task_matches_projecting_each_search() {
+        let env =
+            restaurant::generate(5, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
+        let (planner, init, goals) = grounded(&env, 8);
+        let task = &planner.task;
+        let walk = random_walk(task, &init, 12, 3);
+        let (mut cut_some, mut pruned_some, mut smaller, mut helpful) = (0, 0, 0, 0);
+        // Besides pruning's own choice, a quarter of the objects left out: pruning only
+        // removes objects whose operators reach nothing a goal needs, which would hide a
+        // projected operator or Q fact kept for a removed object.
+        let quarter = || {
+            let removed: Vec<u32> = (0..task.objects.len() as u32)
+                .filter(|o| o % 4 == 1)
+                .collect();
+            let kept = (0..task.operators.len() as u32)
+                .filter(|&i| {
+                    let args = task.operators[i as usize].args();
+                    !args.iter().any(|a| removed.binary_search(a).is_ok())
+                })
+                .collect();
+            Pruning {
+                removed_objects: removed,
+                kept,
+            }
+        };
+        let prunings = goals
+            .iter()
+            .flat_map(|g| [(g, relevant_operators(task, &init, g)), (g, quarter())]);
+        for (goal, pruning) in prunings {
+            let plain = RelaxedTask::with_operators(task, goal, &pruning.kept);
+            let Some((cut, operators)) = RelaxedTask::projection_for(task, goal, &pruning) else {
+                continue;
+            };
+            assert_eq!(operators, plain.ops.len());
+            smaller += usize::from(cut.ops.len() < plain.ops.len());
+            cut_some += 1;
+            pruned_some += usize::from(!pruning.removed_objects.is_empty());
+            for kind in [HeuristicKind::Hmax, HeuristicKind::Hadd, HeuristicKind::Ff] {
+                let mut a = kind.build(plain.clone());
+                let mut b = kind.build(cut.clone());
+                for s in &walk {
+                    let (ea, mut eb) = (a.evaluate(s), b.evaluate(s));
+                    assert_eq!(ea.value, eb.value, "{kind:?}");
+                    let mut pa = ea.preferred.clone();
+                    pa.sort_unstable();
+                    eb.preferred.sort_unstable();
+                    assert_eq!(pa, eb.preferred, "{kind:?}");
+                    for &o in &eb.preferred {
+                        assert!(
+                            pruning.kept.binary_search(&o).is_ok(),
+                            "pruned operator {o}"
+                        );
+                    }
+                    helpful += eb.preferred.len();
+                }
+            }
+        }
+        assert!(
+            cut_some >= 5 && pruned_some >= 2 && smaller >= 5 && helpful > 20,
+            "{cut_some} {pruned_some} {smaller} {helpful}"
         );
     }
 
