@@ -783,6 +783,46 @@ mod tests {
         assert_eq!(relaxed.complements.len(), 1);
     }
 
+    proptest::proptest! {
+        /// Against one binary heap of (cost, fact): the same pops, in the same order, for any
+        /// pushes that never go below the cost last popped (each step pushes `last + delta`
+        /// for every delta, then pops `pops` entries), costs on both sides of 2³² and near
+        /// 2⁶⁴ included.
+        #[test]
+        fn cost_queue_pops_what_a_binary_heap_pops(
+            steps in proptest::collection::vec(
+                (proptest::collection::vec((0u64..2000, 0u32..50), 0..8), 0usize..6), 1..40),
+            high in proptest::bool::ANY,
+        ) {
+            use std::cmp::Reverse;
+            let mut q = CostQueue::default();
+            let mut reference = std::collections::BinaryHeap::new();
+            let base = if high { u64::MAX - 100_000 } else { (1 << 32) - 20_000 };
+            let mut last = base;
+            let mut spread = 1u64;
+            for (pushes, pops) in steps {
+                for (delta, fact) in pushes {
+                    // Deltas of every size: small, and spread over many bits.
+                    let cost = last.saturating_add(delta.wrapping_mul(spread) % 50_000);
+                    spread = spread.wrapping_mul(7).max(1) % 1_000_003;
+                    q.push(cost, fact);
+                    reference.push(Reverse((cost, fact)));
+                }
+                for _ in 0..pops {
+                    let expected = reference.pop().map(|Reverse(x)| x);
+                    proptest::prop_assert_eq!(q.pop(), expected);
+                    if let Some((c, _)) = expected {
+                        last = c;
+                    }
+                }
+            }
+            while let Some(Reverse(x)) = reference.pop() {
+                proptest::prop_assert_eq!(q.pop(), Some(x));
+            }
+            proptest::prop_assert_eq!(q.pop(), None);
+        }
+    }
+
     /// Packed and large costs come out in (cost, fact) order, as one binary heap's would,
     /// when pushes never go below the cost last popped (as in the propagations).
     #[test]
