@@ -1208,9 +1208,8 @@ pub fn optimal_portfolio(
 #[cfg(test)]
 mod tests {
     use super::{apply_into, SearchConfig, Setup, SuccessorGenerator, Successors};
-    use crate::world::EnvPlanner;
+    use crate::world::testing::grounded;
     use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
-    use foresight_world::states;
 
     /// Where pruning keeps nearly every operator, the shared generator filtered by the kept
     /// mask answers exactly what a generator of the kept operators does, in the same order,
@@ -1219,15 +1218,7 @@ mod tests {
     fn the_kept_mask_gives_what_a_generator_of_the_kept_operators_gives() {
         let env =
             restaurant::generate(4, RestaurantSettings::large(), LayoutSource::Procedural).unwrap();
-        let mut planner = EnvPlanner::new(&env).unwrap();
-        let state = states::random_state(&env, 6).unwrap();
-        let init = planner.search_state(&env, &state);
-        let goals: Vec<_> = env
-            .tasks
-            .tasks
-            .iter()
-            .map(|t| planner.goal(&env, &t.task.goal).unwrap())
-            .collect();
+        let (planner, init, goals) = grounded(&env, 6);
         let task = &planner.task;
         let (mut masked, mut compared) = (0, 0);
         for goal in goals {

@@ -185,3 +185,28 @@ impl EnvPlanner {
         Ok(search(&self.task, &init, &goal, config))
     }
 }
+
+/// Test support shared by the crate's unit tests.
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::EnvPlanner;
+    use crate::ground::{GoalSpec, State};
+    use foresight_schema::Environment;
+
+    /// `env` grounded, its random state `state_seed` and the goals of its tasks.
+    pub(crate) fn grounded(
+        env: &Environment,
+        state_seed: u64,
+    ) -> (EnvPlanner, State, Vec<GoalSpec>) {
+        let mut planner = EnvPlanner::new(env).unwrap();
+        let state = foresight_world::states::random_state(env, state_seed).unwrap();
+        let init = planner.search_state(env, &state);
+        let goals = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| planner.goal(env, &t.task.goal).unwrap())
+            .collect();
+        (planner, init, goals)
+    }
+}

@@ -673,6 +673,7 @@ impl ProjectedBase {
     pub(crate) fn new(task: &GroundTask) -> Option<Self> {
         let base = task.index().relaxed(task);
         let atoms = task.atoms.len();
+        // Only projected, never explored: no consumers or starting progress needed.
         let every = RelaxedTask {
             ops: base
                 .cost
@@ -841,28 +842,42 @@ impl RelaxedTask {
 #[cfg(test)]
 mod tests {
     use super::super::RelaxedTask;
-    use crate::ground::{GoalSpec, GroundTask, Operator, State};
+    use crate::ground::{GroundTask, Operator, State};
     use crate::heuristics::HeuristicKind;
     use crate::prune::{relevant_operators, Pruning};
     use crate::search::{applicable, apply_into, is_goal, search, SearchConfig, SearchKind};
-    use crate::world::EnvPlanner;
-    use foresight_schema::Environment;
+    use crate::world::testing::grounded;
     use foresight_world::home::{self, HomeSettings};
     use foresight_world::restaurant::{self, LayoutSource, RestaurantSettings};
-    use foresight_world::states;
 
-    /// `env` grounded, its random state `state_seed` and the goals of its tasks.
-    fn grounded(env: &Environment, state_seed: u64) -> (EnvPlanner, State, Vec<GoalSpec>) {
-        let mut planner = EnvPlanner::new(env).unwrap();
-        let state = states::random_state(env, state_seed).unwrap();
-        let init = planner.search_state(env, &state);
-        let goals = env
-            .tasks
-            .tasks
-            .iter()
-            .map(|t| planner.goal(env, &t.task.goal).unwrap())
-            .collect();
-        (planner, init, goals)
+    /// Asserts that heuristics `kinds` on `plain` and on `other` (a compaction of it) give
+    /// the same values and the same helpful actions in every state of `walk`, each helpful
+    /// action passing `check`; the number of helpful actions seen.
+    fn assert_same_estimates(
+        kinds: &[HeuristicKind],
+        plain: &RelaxedTask,
+        other: &RelaxedTask,
+        walk: &[State],
+        check: impl Fn(u32, &State),
+    ) -> usize {
+        let mut helpful = 0;
+        for &kind in kinds {
+            let mut a = kind.build(plain.clone());
+            let mut b = kind.build(other.clone());
+            for s in walk {
+                let (ea, mut eb) = (a.evaluate(s), b.evaluate(s));
+                assert_eq!(ea.value, eb.value, "{kind:?}");
+                let mut pa = ea.preferred.clone();
+                pa.sort_unstable();
+                eb.preferred.sort_unstable();
+                assert_eq!(pa, eb.preferred, "{kind:?}");
+                for &o in &eb.preferred {
+                    check(o, s);
+                }
+                helpful += eb.preferred.len();
+            }
+        }
+        helpful
     }
 
     /// State `s` after operator `op`.
@@ -994,25 +1009,13 @@ mod tests {
             smaller += usize::from(cut.ops.len() < plain.ops.len());
             cut_some += 1;
             pruned_some += usize::from(!pruning.removed_objects.is_empty());
-            for kind in [HeuristicKind::Hmax, HeuristicKind::Hadd, HeuristicKind::Ff] {
-                let mut a = kind.build(plain.clone());
-                let mut b = kind.build(cut.clone());
-                for s in &walk {
-                    let (ea, mut eb) = (a.evaluate(s), b.evaluate(s));
-                    assert_eq!(ea.value, eb.value, "{kind:?}");
-                    let mut pa = ea.preferred.clone();
-                    pa.sort_unstable();
-                    eb.preferred.sort_unstable();
-                    assert_eq!(pa, eb.preferred, "{kind:?}");
-                    for &o in &eb.preferred {
-                        assert!(
-                            pruning.kept.binary_search(&o).is_ok(),
-                            "pruned operator {o}"
-                        );
-                    }
-                    helpful += eb.preferred.len();
-                }
-            }
+            let kinds = [HeuristicKind::Hmax, HeuristicKind::Hadd, HeuristicKind::Ff];
+            helpful += assert_same_estimates(&kinds, &plain, &cut, &walk, |o, _| {
+                assert!(
+                    pruning.kept.binary_search(&o).is_ok(),
+                    "pruned operator {o}"
+                );
+            });
         }
         assert!(
             cut_some >= 5 && pruned_some >= 2 && smaller >= 5 && helpful > 20,
@@ -1037,22 +1040,10 @@ mod tests {
                 continue;
             };
             projected += 1;
-            for kind in [HeuristicKind::Hadd, HeuristicKind::Ff] {
-                let mut a = kind.build(plain.clone());
-                let mut b = kind.build(factored.clone());
-                for s in &walk {
-                    let (ea, mut eb) = (a.evaluate(s), b.evaluate(s));
-                    assert_eq!(ea.value, eb.value, "{kind:?}");
-                    let mut pa = ea.preferred.clone();
-                    pa.sort_unstable();
-                    eb.preferred.sort_unstable();
-                    assert_eq!(pa, eb.preferred);
-                    for &o in &eb.preferred {
-                        assert!(applicable(&task.operators[o as usize], s));
-                    }
-                    helpful += eb.preferred.len();
-                }
-            }
+            let kinds = [HeuristicKind::Hadd, HeuristicKind::Ff];
+            helpful += assert_same_estimates(&kinds, &plain, &factored, &walk, |o, s| {
+                assert!(applicable(&task.operators[o as usize], s));
+            });
         }
         assert!(projected >= 5 && helpful > 20, "{projected} {helpful}");
     }
