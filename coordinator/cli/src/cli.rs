@@ -186,6 +186,12 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = foresight_world::states::JAR_FULL_PROBABILITY,
           value_parser = probability, allow_negative_numbers = true)]
     pub initial_jars_full: f64,
+    /// The diner eats or drinks what a service task served before the next task: the cup
+    /// of water or coffee, the fruit bowl, the sandwich's bread at the table are left empty
+    /// (the authors' evaluation); default: a served cup stays full, and serving water in
+    /// it again is a move.
+    #[arg(long)]
+    pub consume_served: bool,
     /// Expansions each anticipatory candidate's search gets before it is dropped.
     #[arg(long, default_value_t = foresight_anticipate::anticipatory::CANDIDATE_EXPANSIONS,
           value_parser = clap::value_parser!(u64).range(1..))]

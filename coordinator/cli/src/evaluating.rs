@@ -87,6 +87,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 crate::cli::SequenceMixArg::Authors => SequenceMix::Authors,
             },
             initial_jar_full_probability: a.initial_jars_full,
+            consume_served: a.consume_served,
         },
         timeout_s: a.timeout,
         lazy: a.lazy,

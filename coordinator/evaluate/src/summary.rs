@@ -72,6 +72,8 @@ pub struct PlannerSummary {
     pub future_weight: f64,
     /// Probability that a restaurant jar started full of water in the initial states.
     pub initial_jars_full: f64,
+    /// Whether what a service task served was consumed before the next task.
+    pub consume_served: bool,
 }
 
 /// `summary.json`.
@@ -275,6 +277,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 prep_fill_and_clean: o.sequence.prepare.fill_and_clean,
                 future_weight: o.sequence.anticipatory.future_weight,
                 initial_jars_full: o.sequence.initial_jar_full_probability,
+                consume_served: o.sequence.consume_served,
             }
         },
         learned_share_of_oracle_reduction_pct: share,

@@ -109,6 +109,11 @@ pub struct StatesConfig {
     /// 0..=this, seeded by the state): 0 labels the sampled states themselves.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub sequence_tasks: u32,
+    /// In those sequence tasks, the diner consumes what a service task served before the
+    /// next one (`foresight eval --consume-served`; the authors' evaluation). Default: a
+    /// served cup stays full.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub consume_served: bool,
     /// Prepare each state (after its sequence tasks) as evaluation does, annealing on this
     /// model directory's estimate (relative to the config file), and label the state the
     /// preparation reaches: the states where preparation needs its estimator to be right,
@@ -133,6 +138,7 @@ impl Default for StatesConfig {
         StatesConfig {
             policy: StatePolicy::default(),
             sequence_tasks: 0,
+            consume_served: false,
             prepare_with: None,
             prepare_steps: default_prepare_steps(),
             prepare_model_sha256: None,
@@ -417,6 +423,7 @@ impl SweepConfig {
                     states: batch.to_vec(),
                     policy: self.states.policy,
                     sequence_tasks: self.states.sequence_tasks,
+                    consume_served: self.states.consume_served,
                     prepare: self.states.prepare_with.as_ref().map(|model| PrepareSpec {
                         model: model.clone(),
                         steps: self.states.prepare_steps,
@@ -581,7 +588,8 @@ mod tests {
         assert!(
             !json.contains("task_seeds")
                 && !json.contains("\"files\"")
-                && !json.contains("sequence_tasks"),
+                && !json.contains("sequence_tasks")
+                && !json.contains("consume_served"),
             "{json}"
         );
     }

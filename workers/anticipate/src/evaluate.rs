@@ -154,6 +154,11 @@ pub struct SequenceSettings {
     /// value below 1).
     #[serde(default = "default_initial_jar_full_probability")]
     pub initial_jar_full_probability: f64,
+    /// Whether the diner consumes what a service task served before the next task
+    /// ([`foresight_world::tasks::consume_served`], as the authors' evaluation does); by
+    /// default a served cup stays full.
+    #[serde(default)]
+    pub consume_served: bool,
 }
 
 fn default_initial_jar_full_probability() -> f64 {
@@ -168,6 +173,7 @@ impl Default for SequenceSettings {
             prep_schedule: PrepSchedule::default(),
             sequence_mix: SequenceMix::default(),
             initial_jar_full_probability: default_initial_jar_full_probability(),
+            consume_served: false,
         }
     }
 }
@@ -521,6 +527,13 @@ pub fn run_sequence_sharing(
             planned,
         });
         state = plan.end;
+        if settings.consume_served {
+            foresight_world::tasks::consume_served(
+                &planning.env,
+                &planning.env.tasks.tasks[task].task,
+                &mut state,
+            );
+        }
     }
     Ok(out)
 }

@@ -212,6 +212,10 @@ pub struct Job {
     /// the sampled state itself); see [`crate::label::sample_state`].
     #[serde(default)]
     pub sequence_tasks: u32,
+    /// Whether the diner consumes what each of those tasks served before the next
+    /// ([`foresight_world::tasks::consume_served`]).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub consume_served: bool,
     /// Preparation run on each state (after its sequence tasks) before it is labelled; the
     /// record is the state the preparation's plan reaches. `None`: no preparation.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -268,12 +268,14 @@ pub fn sample_state(
 /// The state a myopic robot leaves after k tasks drawn from P(τ), k uniform in 0..=`most`,
 /// both seeded by the state's seed: states like those a robot meets while it works (the
 /// estimator is queried on such states during evaluation; uniformly random states alone are
-/// far worse than them, docs/RESULTS.md). The error names the task that failed.
+/// far worse than them, docs/RESULTS.md). With `consume_served`, what each service task
+/// served is consumed before the next ([`foresight_world::tasks::consume_served`]). The error
+/// names the task that failed.
 fn after_myopic_tasks(
     p: &mut Prepared,
     state: &State,
     spec: &StateSpec,
-    most: u32,
+    (most, consume_served): (u32, bool),
     config: &SearchConfig,
     portfolio: bool,
 ) -> Result<State, (String, String)> {
@@ -290,7 +292,16 @@ fn after_myopic_tasks(
         };
         let id = p.env.tasks.tasks[task].task.id.clone();
         match outcome {
-            Outcome::Solved { plan, .. } => bits = p.planner.apply(&bits, &plan),
+            Outcome::Solved { plan, .. } => {
+                bits = p.planner.apply(&bits, &plan);
+                if consume_served {
+                    let mut s = p.planner.decode(&p.env, &bits);
+                    let served = &p.env.tasks.tasks[task].task;
+                    if foresight_world::tasks::consume_served(&p.env, served, &mut s) > 0 {
+                        bits = p.planner.search_state(&p.env, &s);
+                    }
+                }
+            }
             other => return Err((id, format!("sequence task not solved: {other:?}"))),
         }
     }
@@ -335,8 +346,15 @@ fn label_state(
     let (config, portfolio) = search_config(&job.planner);
     let mut state = sample_state(&p.env, job.policy, spec).map_err(|r| failure(None, r))?;
     if job.sequence_tasks > 0 {
-        state = after_myopic_tasks(p, &state, spec, job.sequence_tasks, &config, portfolio)
-            .map_err(|(task, r)| failure(Some(task), r))?;
+        state = after_myopic_tasks(
+            p,
+            &state,
+            spec,
+            (job.sequence_tasks, job.consume_served),
+            &config,
+            portfolio,
+        )
+        .map_err(|(task, r)| failure(Some(task), r))?;
     }
     if let (Some(prep), Some(model)) = (&job.prepare, model) {
         state = prepared_state(p, model, &state, prep.steps, spec, job.planner.timeout_s)
@@ -419,6 +437,7 @@ mod tests {
                 .collect(),
             policy: StatePolicy::Random,
             sequence_tasks: 0,
+            consume_served: false,
             prepare: None,
             planner: PlannerSettings::default(),
         }
@@ -527,6 +546,31 @@ mod tests {
             "sequence {} vs random {}",
             mean(&a),
             mean(&random)
+        );
+    }
+
+    /// Sequence states where the diner consumes what was served hold fewer filled cups than
+    /// those where served cups stay full, from the same random states and task draws.
+    #[test]
+    fn consumed_service_leaves_fewer_filled_items_in_sequence_states() {
+        let mut kept = job(restaurant(1), 6);
+        kept.sequence_tasks = 20;
+        let mut consumed = kept.clone();
+        consumed.consume_served = true;
+        let (a, b) = (Labeler::new().run(&kept), Labeler::new().run(&consumed));
+        assert!(a.failures.is_empty() && b.failures.is_empty());
+        let filled = |r: &JobResult| {
+            r.records
+                .iter()
+                .flat_map(|x| x.state.objects.iter())
+                .filter(|o| o.filled_with.is_some())
+                .count()
+        };
+        assert!(
+            filled(&b) < filled(&a),
+            "consumed {} vs kept {}",
+            filled(&b),
+            filled(&a)
         );
     }
 

@@ -94,6 +94,7 @@ fn a_worker_process_labels_a_job_sent_over_shared_memory() {
         }],
         policy: StatePolicy::Random,
         sequence_tasks: 0,
+        consume_served: false,
         prepare: None,
         planner: PlannerSettings::default(),
     };

@@ -1,9 +1,11 @@
 //! Task distributions: the restaurant's service, cleaning, tidying and pick-and-place tasks
 //! with the authors' weights, and the home's ALFRED-style placements, keeping only tasks
-//! feasible in the environment (by construction) and 50–100 (restaurant) or 50–200 (home).
+//! feasible in the environment (by construction) and 50–100 (restaurant) or 50–200 (home);
+//! and what the diner does with a service task's order ([`consume_served`]).
 use crate::rng::derived_rng;
 use foresight_schema::{
-    Atom, Contents, Domain, Environment, Goal, Task, TaskDistribution, TaskType, WeightedTask,
+    Atom, Contents, Domain, Environment, Goal, ObjectLocation, State, Task, TaskDistribution,
+    TaskType, WeightedTask,
 };
 use rand::seq::SliceRandom;
 
@@ -274,9 +276,175 @@ fn home_groups(env: &Environment) -> Vec<Vec<Task>> {
         .collect()
 }
 
+/// After a service task is done, the diner eats or drinks what was served: every item other
+/// than a jar that the task's goal asks to hold some contents at a container, and that holds
+/// them there, is left empty (a served cup of water or coffee, a fruit bowl, a sandwich's
+/// bread). The authors' restaurant evaluation does this: their state update after a plan
+/// (`get_final_state_from_plan`) leaves a cup or mug it filled and placed on a serving table
+/// unfilled and keeps no coffee, fruit or spread at all. Without it a served cup stays full,
+/// and serving water in it again is only a move. Other tasks change nothing. Returns how many
+/// items were emptied.
+pub fn consume_served(env: &Environment, task: &Task, state: &mut State) -> usize {
+    if !matches!(
+        task.task_type,
+        TaskType::ServeWater
+            | TaskType::ServeCoffee
+            | TaskType::ServeFruitBowl
+            | TaskType::ServeSandwich
+    ) {
+        return 0;
+    }
+    // (object or variable, container) and (object or variable, contents) of the goal.
+    let (mut placed, mut filled) = (Vec::new(), Vec::new());
+    let mut categories = Vec::new();
+    collect_orders(&task.goal, &mut placed, &mut filled, &mut categories);
+    let mut emptied = 0;
+    for (term, container) in &placed {
+        let Some(c) = env.container_index(container) else {
+            continue;
+        };
+        for (_, contents) in filled.iter().filter(|(t, _)| t == term) {
+            for (o, object) in env.objects.iter().enumerate() {
+                let matches_term = if term.starts_with('?') {
+                    categories
+                        .iter()
+                        .find(|(v, _)| v == term)
+                        .is_none_or(|(_, cat)| cat.as_deref().is_none_or(|k| k == object.category))
+                } else {
+                    object.id == *term
+                };
+                let s = &mut state.objects[o];
+                if matches_term
+                    && !object.attributes.jar
+                    && s.location == ObjectLocation::In(c)
+                    && s.filled_with == Some(*contents)
+                {
+                    s.filled_with = None;
+                    emptied += 1;
+                }
+            }
+        }
+    }
+    emptied
+}
+
+/// The `At` and `FilledWith` atoms of a goal's conjunctions and existentials, and the
+/// existentials' variables with their categories.
+fn collect_orders(
+    goal: &Goal,
+    placed: &mut Vec<(String, String)>,
+    filled: &mut Vec<(String, Contents)>,
+    categories: &mut Vec<(String, Option<String>)>,
+) {
+    match goal {
+        Goal::Atom(Atom::At { object, container }) => {
+            placed.push((object.clone(), container.clone()))
+        }
+        Goal::Atom(Atom::FilledWith { object, contents }) => {
+            filled.push((object.clone(), *contents))
+        }
+        Goal::And(parts) => {
+            for p in parts {
+                collect_orders(p, placed, filled, categories);
+            }
+        }
+        Goal::Exists {
+            var,
+            category,
+            body,
+        } => {
+            categories.push((var.clone(), category.clone()));
+            collect_orders(body, placed, filled, categories);
+        }
+        _ => {}
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::consume_served;
     use crate::restaurant::{generate as restaurant, LayoutSource, RestaurantSettings};
+    use crate::states::random_state;
+    use foresight_schema::{Contents, ObjectLocation, TaskType};
+
+    /// A served order is emptied where the goal put it, and only that: a served cup of water
+    /// or coffee and a fruit bowl at their table lose their contents; the same cup full
+    /// elsewhere, a full jar at the table and a non-service task change nothing.
+    #[test]
+    fn a_served_order_is_consumed_at_its_table_only() {
+        let env = restaurant(1, RestaurantSettings::default(), LayoutSource::Procedural).unwrap();
+        let base = random_state(&env, 3).unwrap();
+        let find = |t: TaskType| {
+            env.tasks
+                .tasks
+                .iter()
+                .find(|w| w.task.task_type == t)
+                .unwrap()
+        };
+        for (kind, contents) in [
+            (TaskType::ServeWater, Contents::Water),
+            (TaskType::ServeCoffee, Contents::Coffee),
+        ] {
+            let task = &find(kind).task;
+            let mut parts = task.id.split('/').skip(1);
+            let (cup, table) = (parts.next().unwrap(), parts.next().unwrap());
+            let (o, c) = (
+                env.object_index(cup).unwrap(),
+                env.container_index(table).unwrap(),
+            );
+            let mut served = base.clone();
+            served.objects[o].location = ObjectLocation::In(c);
+            served.objects[o].filled_with = Some(contents);
+            let jar = env.objects.iter().position(|x| x.attributes.jar).unwrap();
+            served.objects[jar].location = ObjectLocation::In(c);
+            served.objects[jar].filled_with = Some(Contents::Water);
+            let mut after = served.clone();
+            assert_eq!(consume_served(&env, task, &mut after), 1, "{}", task.id);
+            assert_eq!(after.objects[o].filled_with, None);
+            assert_eq!(after.objects[jar].filled_with, Some(Contents::Water));
+            let mut expected = served.clone();
+            expected.objects[o].filled_with = None;
+            assert_eq!(after, expected);
+            // Full, but somewhere else: not served.
+            let elsewhere = env.objects[o]
+                .allowed_containers
+                .iter()
+                .copied()
+                .find(|&x| x != c)
+                .unwrap();
+            let mut away = served.clone();
+            away.objects[o].location = ObjectLocation::In(elsewhere);
+            let before = away.clone();
+            assert_eq!(consume_served(&env, task, &mut away), 0);
+            assert_eq!(away, before);
+        }
+        let bowl_task = &find(TaskType::ServeFruitBowl).task;
+        let table = bowl_task.id.split('/').nth(1).unwrap();
+        let c = env.container_index(table).unwrap();
+        let bowl = env
+            .objects
+            .iter()
+            .position(|x| x.category == "bowl")
+            .unwrap();
+        let mut state = base.clone();
+        state.objects[bowl].location = ObjectLocation::In(c);
+        state.objects[bowl].filled_with = Some(Contents::Fruit);
+        assert_eq!(consume_served(&env, bowl_task, &mut state), 1);
+        assert_eq!(state.objects[bowl].filled_with, None);
+        let other = env
+            .tasks
+            .tasks
+            .iter()
+            .find(|w| w.task.task_type == TaskType::PickPlace)
+            .unwrap();
+        let mut full = base.clone();
+        for s in &mut full.objects {
+            s.filled_with = Some(Contents::Water);
+        }
+        let before = full.clone();
+        assert_eq!(consume_served(&env, &other.task, &mut full), 0);
+        assert_eq!(full, before);
+    }
 
     #[test]
     fn restaurant_distribution_size_and_weights() {
