@@ -20,7 +20,10 @@
 # initial states; docs/RESULTS.md;
 # default 0: reference.md's protocol), PREP_FILL_AND_CLEAN (1: only preparation's proposals
 # as the authors' code has them, filling jars and cleaning dishes: in 30 restaurants the
-# configuration that met the paper's preparation rows, docs/RESULTS.md; default 0).
+# configuration that met the paper's preparation rows, docs/RESULTS.md; default 0),
+# CONSUME_SERVED (1: the diner consumes what each restaurant service task served before the
+# next task, in the sequence states labelled and in the evaluation, as the authors'
+# evaluation does, docs/RESULTS.md; AUTHORS_PROTOCOL=1 implies it; default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 envs=${ENVS:-500}
@@ -35,6 +38,8 @@ filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
 authors_restaurant=()
 [ "${AUTHORS_PROTOCOL:-0}" = 1 ] && authors_restaurant=(--prep-schedule before-sequence
   --sequence-mix authors --future-weight 5 --initial-jars-full 0)
+consume=0; { [ "${CONSUME_SERVED:-0}" = 1 ] || [ "${AUTHORS_PROTOCOL:-0}" = 1 ]; } && consume=1
+[ $consume = 1 ] && authors_restaurant+=(--consume-served)
 authors_home=()
 { [ "${PREP_FILL_AND_CLEAN:-0}" = 1 ] || [ "${AUTHORS_PROTOCOL:-0}" = 1 ]; } &&
   filter+=(--prep-fill-and-clean)
@@ -71,7 +76,8 @@ sweep restaurant 'sweep_id = "paper-restaurant"' 'domain = "restaurant"' 'seed =
   'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}"
 sweep restaurant-seq 'sweep_id = "paper-restaurant-seq"' 'domain = "restaurant"' 'seed = 2025' \
   "envs = $(( (half + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
-  'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}" '[states]' 'sequence_tasks = 40'
+  'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}" '[states]' 'sequence_tasks = 40' \
+  "$([ $consume = 1 ] && echo 'consume_served = true')"
 # Homes: the 20 shared ProcTHOR houses, 0-9 for training (each under several task
 # distributions), 10-19 for evaluation.
 houses=../shared/data/procthor/houses
@@ -132,7 +138,7 @@ elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"
