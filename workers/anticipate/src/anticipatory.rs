@@ -46,6 +46,11 @@ pub struct AnticipatorySettings {
     /// expected cost of the next task stands for several tasks to come.
     #[serde(default = "unit_weight")]
     pub future_weight: f64,
+    /// Score each end state as the next task finds it, after the diner consumed what the
+    /// task served ([`foresight_world::tasks::consume_served`]); set by the sequence runner
+    /// from [`crate::evaluate::SequenceSettings::consume_served`].
+    #[serde(default)]
+    pub consume_served: bool,
     /// Seed of the sampling.
     pub seed: u64,
 }
@@ -64,6 +69,7 @@ impl Default for AnticipatorySettings {
             candidate_expansions: CANDIDATE_EXPANSIONS,
             cost_aware_filter: false,
             future_weight: 1.0,
+            consume_served: false,
             seed: 0,
         }
     }
@@ -305,15 +311,29 @@ pub fn plan(
 ) -> Result<Decision, PlanError> {
     let myopic = planning.plan_task(state, index)?;
     let cands = candidates(&planning.env, index, state, &myopic, settings);
+    let served = planning.env.tasks.tasks[index].task.clone();
+    // What the estimator scores: an end state as the next task finds it.
+    let as_next_finds = |env: &foresight_schema::Environment, end: &State| {
+        let mut s = end.clone();
+        if settings.consume_served {
+            foresight_world::tasks::consume_served(env, &served, &mut s);
+        }
+        s
+    };
     let perturbed: Vec<(usize, State)> = cands
         .iter()
         .enumerate()
         .filter_map(|(i, add)| perturb(&planning.env, &myopic.end, add).map(|s| (i, s)))
         .collect();
     // Every candidate end state is the myopic one with a little changed.
-    let mut batch = vec![myopic.end.clone()];
-    batch.extend(perturbed.iter().map(|(_, s)| s.clone()));
-    let scores = estimator.estimate_near(planning, &myopic.end, &batch)?;
+    let reference = as_next_finds(&planning.env, &myopic.end);
+    let mut batch = vec![reference.clone()];
+    batch.extend(
+        perturbed
+            .iter()
+            .map(|(_, s)| as_next_finds(&planning.env, s)),
+    );
+    let scores = estimator.estimate_near(planning, &reference, &batch)?;
     let myopic_estimate = scores[0];
     let survivors: Vec<usize> = perturbed
         .iter()
@@ -339,11 +359,14 @@ pub fn plan(
             Err(e) => return Err(e),
         }
     }
-    let ends: Vec<State> = plans.iter().map(|(_, p)| p.end.clone()).collect();
+    let ends: Vec<State> = plans
+        .iter()
+        .map(|(_, p)| as_next_finds(&planning.env, &p.end))
+        .collect();
     let end_scores = if ends.is_empty() {
         Vec::new()
     } else {
-        estimator.estimate_near(planning, &myopic.end, &ends)?
+        estimator.estimate_near(planning, &reference, &ends)?
     };
     let w = settings.future_weight;
     let mut best = (myopic.cost as f64 + w * myopic_estimate, None);

@@ -510,6 +510,7 @@ pub fn run_sequence_sharing(
                 };
                 let mut s = settings.anticipatory.clone();
                 s.seed ^= (k as u64) << 32;
+                s.consume_served = settings.consume_served;
                 let d = anticipatory::plan(planning, est, &state, task, &s)?;
                 (d.plan, d.candidates, d.planned)
             }

@@ -704,3 +704,70 @@ fn balanced_goals_plan_candidates_that_refill_a_used_up_jar() {
         "FF {by_ff}, balanced {by_balanced} of {tried}"
     );
 }
+
+/// Counts the states it scores in which one object is full of water; worth 100 per filled
+/// item that is not a jar (a synthetic estimator).
+struct WatchingOneCup {
+    cup: usize,
+    full_seen: usize,
+    scored: usize,
+}
+
+impl CostEstimator for WatchingOneCup {
+    fn name(&self) -> &str {
+        "watching-one-cup"
+    }
+    fn estimate(&mut self, p: &mut Planning, states: &[State]) -> Result<Vec<f64>, PlanError> {
+        for s in states {
+            self.scored += 1;
+            if s.objects[self.cup].filled_with == Some(Contents::Water) {
+                self.full_seen += 1;
+            }
+        }
+        Ok(states
+            .iter()
+            .map(|s| {
+                hundred_per_object(&p.env, s, |o, st| {
+                    !o.attributes.jar && st.filled_with.is_some()
+                })
+            })
+            .collect())
+    }
+}
+
+/// With `consume_served`, anticipation scores each end state as the next task finds it:
+/// the cup it served is empty in every state the estimator sees (and the plan still serves
+/// it); without, the end states it scores hold the served cup full.
+#[test]
+fn consumed_orders_are_scored_as_the_next_task_finds_them() {
+    let mut p = planning(5);
+    let state = states::random_state(&p.env, 9).unwrap();
+    let index = (0..p.tasks())
+        .find(|&i| p.env.tasks.tasks[i].task.task_type == foresight_schema::TaskType::ServeWater)
+        .unwrap();
+    let task = p.env.tasks.tasks[index].task.clone();
+    let cup = p
+        .env
+        .object_index(task.id.split('/').nth(1).unwrap())
+        .unwrap();
+    for consume_served in [false, true] {
+        let settings = AnticipatorySettings {
+            samples: 20,
+            consume_served,
+            ..Default::default()
+        };
+        let mut watching = WatchingOneCup {
+            cup,
+            full_seen: 0,
+            scored: 0,
+        };
+        let d = anticipatory::plan(&mut p, &mut watching, &state, index, &settings).unwrap();
+        assert!(goal::holds(&p.env, &d.plan.end, &task.goal), "{}", task.id);
+        assert!(watching.scored > 0);
+        if consume_served {
+            assert_eq!(watching.full_seen, 0, "{} states scored", watching.scored);
+        } else {
+            assert!(watching.full_seen > 0);
+        }
+    }
+}
