@@ -69,6 +69,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 candidate_expansions: a.candidate_expansions,
                 cost_aware_filter: a.cost_aware_filter,
                 future_weight: a.future_weight,
+                consume_served: a.consume_served,
                 ..Default::default()
             },
             prepare: PrepareSettings {
@@ -87,7 +88,6 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 crate::cli::SequenceMixArg::Authors => SequenceMix::Authors,
             },
             initial_jar_full_probability: a.initial_jars_full,
-            consume_served: a.consume_served,
         },
         timeout_s: a.timeout,
         lazy: a.lazy,

@@ -277,7 +277,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 prep_fill_and_clean: o.sequence.prepare.fill_and_clean,
                 future_weight: o.sequence.anticipatory.future_weight,
                 initial_jars_full: o.sequence.initial_jar_full_probability,
-                consume_served: o.sequence.consume_served,
+                consume_served: o.sequence.anticipatory.consume_served,
             }
         },
         learned_share_of_oracle_reduction_pct: share,

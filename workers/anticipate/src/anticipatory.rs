@@ -46,9 +46,11 @@ pub struct AnticipatorySettings {
     /// expected cost of the next task stands for several tasks to come.
     #[serde(default = "unit_weight")]
     pub future_weight: f64,
-    /// Score each end state as the next task finds it, after the diner consumed what the
-    /// task served ([`foresight_world::tasks::consume_served`]); set by the sequence runner
-    /// from [`crate::evaluate::SequenceSettings::consume_served`].
+    /// The diner consumes what a service task served before the next task
+    /// ([`foresight_world::tasks::consume_served`], as the authors' evaluation does): each
+    /// end state is scored as the next task finds it, and the sequence runner
+    /// ([`crate::evaluate::run_sequence`]) applies it between the tasks of every approach.
+    /// Off: a served cup stays full.
     #[serde(default)]
     pub consume_served: bool,
     /// Seed of the sampling.

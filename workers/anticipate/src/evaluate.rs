@@ -154,11 +154,6 @@ pub struct SequenceSettings {
     /// value below 1).
     #[serde(default = "default_initial_jar_full_probability")]
     pub initial_jar_full_probability: f64,
-    /// Whether the diner consumes what a service task served before the next task
-    /// ([`foresight_world::tasks::consume_served`], as the authors' evaluation does); by
-    /// default a served cup stays full.
-    #[serde(default)]
-    pub consume_served: bool,
 }
 
 fn default_initial_jar_full_probability() -> f64 {
@@ -173,7 +168,6 @@ impl Default for SequenceSettings {
             prep_schedule: PrepSchedule::default(),
             sequence_mix: SequenceMix::default(),
             initial_jar_full_probability: default_initial_jar_full_probability(),
-            consume_served: false,
         }
     }
 }
@@ -510,7 +504,6 @@ pub fn run_sequence_sharing(
                 };
                 let mut s = settings.anticipatory.clone();
                 s.seed ^= (k as u64) << 32;
-                s.consume_served = settings.consume_served;
                 let d = anticipatory::plan(planning, est, &state, task, &s)?;
                 (d.plan, d.candidates, d.planned)
             }
@@ -528,7 +521,7 @@ pub fn run_sequence_sharing(
             planned,
         });
         state = plan.end;
-        if settings.consume_served {
+        if settings.anticipatory.consume_served {
             foresight_world::tasks::consume_served(
                 &planning.env,
                 &planning.env.tasks.tasks[task].task,

@@ -265,23 +265,23 @@ pub fn sample_state(
     states::random_state(env, spec.seed).map_err(|e| e.to_string())
 }
 
-/// The state a myopic robot leaves after k tasks drawn from P(τ), k uniform in 0..=`most`,
-/// both seeded by the state's seed: states like those a robot meets while it works (the
-/// estimator is queried on such states during evaluation; uniformly random states alone are
-/// far worse than them, docs/RESULTS.md). With `consume_served`, what each service task
-/// served is consumed before the next ([`foresight_world::tasks::consume_served`]). The error
-/// names the task that failed.
+/// The state a myopic robot leaves after k tasks drawn from P(τ), k uniform in
+/// 0..=`job.sequence_tasks`, both seeded by the state's seed: states like those a robot meets
+/// while it works (the estimator is queried on such states during evaluation; uniformly
+/// random states alone are far worse than them, docs/RESULTS.md). With `job.consume_served`,
+/// what each service task served is consumed before the next
+/// ([`foresight_world::tasks::consume_served`]). The error names the task that failed.
 fn after_myopic_tasks(
     p: &mut Prepared,
     state: &State,
     spec: &StateSpec,
-    (most, consume_served): (u32, bool),
+    job: &Job,
     config: &SearchConfig,
     portfolio: bool,
 ) -> Result<State, (String, String)> {
     use rand::Rng;
     let mut rng = foresight_world::rng::derived_rng(spec.seed, &["sequence"]);
-    let tasks = rng.random_range(0..=most);
+    let tasks = rng.random_range(0..=job.sequence_tasks);
     let mut bits = p.planner.search_state(&p.env, state);
     for _ in 0..tasks {
         let task = foresight_anticipate::evaluate::draw_task(&p.probabilities, rng.random());
@@ -294,7 +294,7 @@ fn after_myopic_tasks(
         match outcome {
             Outcome::Solved { plan, .. } => {
                 bits = p.planner.apply(&bits, &plan);
-                if consume_served {
+                if job.consume_served {
                     let mut s = p.planner.decode(&p.env, &bits);
                     let served = &p.env.tasks.tasks[task].task;
                     if foresight_world::tasks::consume_served(&p.env, served, &mut s) > 0 {
@@ -346,15 +346,8 @@ fn label_state(
     let (config, portfolio) = search_config(&job.planner);
     let mut state = sample_state(&p.env, job.policy, spec).map_err(|r| failure(None, r))?;
     if job.sequence_tasks > 0 {
-        state = after_myopic_tasks(
-            p,
-            &state,
-            spec,
-            (job.sequence_tasks, job.consume_served),
-            &config,
-            portfolio,
-        )
-        .map_err(|(task, r)| failure(Some(task), r))?;
+        state = after_myopic_tasks(p, &state, spec, job, &config, portfolio)
+            .map_err(|(task, r)| failure(Some(task), r))?;
     }
     if let (Some(prep), Some(model)) = (&job.prepare, model) {
         state = prepared_state(p, model, &state, prep.steps, spec, job.planner.timeout_s)

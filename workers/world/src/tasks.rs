@@ -4,8 +4,8 @@
 //! and what the diner does with a service task's order ([`consume_served`]).
 use crate::rng::derived_rng;
 use foresight_schema::{
-    Atom, Contents, Domain, Environment, Goal, ObjectLocation, State, Task, TaskDistribution,
-    TaskType, WeightedTask,
+    Atom, Contents, Domain, Environment, Goal, MovableObject, ObjectLocation, State, Task,
+    TaskDistribution, TaskType, WeightedTask,
 };
 use rand::seq::SliceRandom;
 
@@ -298,31 +298,37 @@ pub fn consume_served(env: &Environment, task: &Task, state: &mut State) -> usiz
     let (mut placed, mut filled) = (Vec::new(), Vec::new());
     let mut categories = Vec::new();
     collect_orders(&task.goal, &mut placed, &mut filled, &mut categories);
+    // The orders: what the goal wants holding which contents at which container.
+    let orders: Vec<(&String, usize, Contents)> = placed
+        .iter()
+        .filter_map(|(term, container)| Some((term, env.container_index(container)?)))
+        .flat_map(|(term, c)| {
+            filled
+                .iter()
+                .filter(move |(t, _)| t == term)
+                .map(move |&(_, contents)| (term, c, contents))
+        })
+        .collect();
+    let names = |term: &str, object: &MovableObject| {
+        if term.starts_with('?') {
+            categories
+                .iter()
+                .find(|(v, _)| v == term)
+                .is_none_or(|(_, cat)| cat.as_deref().is_none_or(|k| k == object.category))
+        } else {
+            object.id == term
+        }
+    };
     let mut emptied = 0;
-    for (term, container) in &placed {
-        let Some(c) = env.container_index(container) else {
-            continue;
-        };
-        for (_, contents) in filled.iter().filter(|(t, _)| t == term) {
-            for (o, object) in env.objects.iter().enumerate() {
-                let matches_term = if term.starts_with('?') {
-                    categories
-                        .iter()
-                        .find(|(v, _)| v == term)
-                        .is_none_or(|(_, cat)| cat.as_deref().is_none_or(|k| k == object.category))
-                } else {
-                    object.id == *term
-                };
-                let s = &mut state.objects[o];
-                if matches_term
-                    && !object.attributes.jar
-                    && s.location == ObjectLocation::In(c)
-                    && s.filled_with == Some(*contents)
-                {
-                    s.filled_with = None;
-                    emptied += 1;
-                }
-            }
+    for (object, s) in env.objects.iter().zip(&mut state.objects) {
+        let served = orders.iter().any(|&(term, c, contents)| {
+            names(term, object)
+                && s.location == ObjectLocation::In(c)
+                && s.filled_with == Some(contents)
+        });
+        if served && !object.attributes.jar {
+            s.filled_with = None;
+            emptied += 1;
         }
     }
     emptied
