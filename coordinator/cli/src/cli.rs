@@ -344,13 +344,19 @@ pub enum SearchArg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum HeuristicArg {
     /// With A*: hmax for the first 128 evaluations, then LM-cut under state-equation
-    /// weights (both admissible, so the plan is optimal); with gbfs/wastar: FF with
-    /// preferred operators.
+    /// weights with the transport bound (both admissible, so the plan is optimal); with
+    /// gbfs/wastar: FF with preferred operators.
     Auto,
     /// Landmark cut (admissible).
     Lmcut,
     /// LM-cut under state-equation weights (admissible; the LP once, at the initial state).
     LmcutSeq,
+    /// LM-cut plus a bound on carrying items one at a time (admissible, at least LM-cut;
+    /// plain LM-cut where no robot carries items).
+    LmcutTransport,
+    /// LM-cut under state-equation weights with the transport bound in LM-cut's share
+    /// (admissible).
+    LmcutSeqTransport,
     /// Operator counting: an LP per state over LM-cut's landmarks and the state equation
     /// (admissible, at least LM-cut, 5-40x dearer per state).
     Opcount,

@@ -76,6 +76,8 @@ pub fn plan(a: PlanArgs) -> Outcome {
             HeuristicArg::Lmcut => HeuristicKind::Lmcut,
             HeuristicArg::Opcount => HeuristicKind::Opcount,
             HeuristicArg::LmcutSeq => HeuristicKind::LmcutSeq,
+            HeuristicArg::LmcutTransport => HeuristicKind::LmcutTransport,
+            HeuristicArg::LmcutSeqTransport => HeuristicKind::LmcutSeqTransport,
             // Auto: the optimal portfolio for A* (below), FF for the others.
             HeuristicArg::Auto if a.search == SearchArg::Astar => HeuristicKind::Lmcut,
             HeuristicArg::Auto => HeuristicKind::Ff,
@@ -107,6 +109,8 @@ pub fn plan(a: PlanArgs) -> Outcome {
             a.heuristic,
             HeuristicArg::Lmcut
                 | HeuristicArg::LmcutSeq
+                | HeuristicArg::LmcutTransport
+                | HeuristicArg::LmcutSeqTransport
                 | HeuristicArg::Opcount
                 | HeuristicArg::Hmax
                 | HeuristicArg::Auto

@@ -31,6 +31,8 @@ pub fn search_config(p: &PlannerSettings) -> (SearchConfig, bool) {
         "ff-balanced" => HeuristicKind::FfBalanced,
         "add" => HeuristicKind::Hadd,
         "lmcut-seq" => HeuristicKind::LmcutSeq,
+        "lmcut-transport" => HeuristicKind::LmcutTransport,
+        "lmcut-seq-transport" => HeuristicKind::LmcutSeqTransport,
         "opcount" => HeuristicKind::Opcount,
         "auto" if kind != SearchKind::Astar => HeuristicKind::Ff,
         _ => HeuristicKind::Lmcut,

@@ -4,6 +4,7 @@
 //! labelling, where pruning keeps every operator and searches expand a handful of states.
 use crate::ground::GroundTask;
 use crate::heuristics::relaxed::{ProjectedBase, RelaxedBase};
+use crate::heuristics::transport::Carrying;
 use crate::rows::Rows;
 use crate::search::SuccessorGenerator;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -36,7 +37,9 @@ pub(crate) struct TaskIndex {
     successors: OnceLock<SuccessorGenerator>,
     /// The parameter projection of every operator ([`TaskIndex::projected`]).
     projected: OnceLock<Option<ProjectedBase>>,
-    /// Nanoseconds spent building the three above.
+    /// The robot-carries-items structure, if the task has one ([`TaskIndex::carrying`]).
+    carrying: OnceLock<Option<Carrying>>,
+    /// Nanoseconds spent building the four above.
     lazy_nanos: Nanos,
 }
 
@@ -90,6 +93,7 @@ impl TaskIndex {
             relaxed: OnceLock::new(),
             successors: OnceLock::new(),
             projected: OnceLock::new(),
+            carrying: OnceLock::new(),
             lazy_nanos: Nanos::default(),
         }
     }
@@ -105,6 +109,13 @@ impl TaskIndex {
     pub(crate) fn projected(&self, task: &GroundTask) -> Option<&ProjectedBase> {
         self.projected
             .get_or_init(|| self.timed(|| ProjectedBase::new(task)))
+            .as_ref()
+    }
+
+    /// The carrying structure of `task` (the task this index is of), for the transport bound.
+    pub(crate) fn carrying(&self, task: &GroundTask) -> Option<&Carrying> {
+        self.carrying
+            .get_or_init(|| self.timed(|| Carrying::detect(task)))
             .as_ref()
     }
 

@@ -1110,7 +1110,9 @@ pub const PORTFOLIO_PROJECT_FROM_OPERATORS: usize = 10_000;
 /// enough when the relaxation is nearly exact, e.g. single placements in small houses) for
 /// [`PORTFOLIO_HMAX_EVALUATIONS`] evaluations, then A* + LM-cut under state-equation weights
 /// for the rest ([`crate::heuristics::opcount::StateEquationLmCut`]: 2.1x less search time
-/// than plain LM-cut on the corpus's five search-heavy solved problems), both with deferred
+/// than plain LM-cut on the corpus's five search-heavy solved problems), with the transport
+/// bound in LM-cut's share where a robot carries items ([`crate::heuristics::transport`]:
+/// it solves the large restaurants' serve-fruit-bowl, docs/BENCHMARKS.md), both with deferred
 /// evaluation (`lazy`: a state is evaluated only when its parent's bound brings it to the
 /// front of the queue, and LM-cut's bound for a successor keeps the cuts that miss its
 /// operator: 15-27% fewer evaluations on the hard corpus problems). Both are optimal, so the
@@ -1175,12 +1177,13 @@ pub fn optimal_portfolio(
         return (outcome, stats);
     }
     let second = SearchConfig {
-        // What `LmcutSeq` comes to on a task too large for its LP, decided on the operators
-        // before projection, as it would be without one.
+        // What `LmcutSeqTransport` comes to on a task too large for its LP (LM-cut with the
+        // transport bound), decided on the operators before projection, as it would be
+        // without one.
         heuristic: if operators > MAX_OPERATORS_FOR_WEIGHTS {
-            HeuristicKind::Lmcut
+            HeuristicKind::LmcutTransport
         } else {
-            HeuristicKind::LmcutSeq
+            HeuristicKind::LmcutSeqTransport
         },
         time_limit: config.time_limit.map(|t| t.saturating_sub(start.elapsed())),
         expansion_limit: config

@@ -248,7 +248,7 @@ proptest! {
         prop_assert!(h_lm.unwrap() <= c, "lmcut {} > optimum {}", h_lm.unwrap(), c);
         // The state-equation heuristics: the same optimum; operator counting is at least
         // LM-cut (its landmarks are among the LP's constraints).
-        for h in [HeuristicKind::Opcount, HeuristicKind::LmcutSeq] {
+        for h in [HeuristicKind::Opcount, HeuristicKind::LmcutSeq, HeuristicKind::LmcutTransport, HeuristicKind::LmcutSeqTransport] {
             for lazy in [false, true] {
                 let (o, h0) = solve(&p, &SearchConfig { lazy, ..astar(h) });
                 prop_assert_eq!(c, cost(&o), "{:?}", h);
@@ -388,6 +388,7 @@ proptest! {
     #[test]
     fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..3, walk in proptest::collection::vec(0usize..64, 1..10)) {
         use foresight_planner::heuristics::opcount::{OperatorCounting, StateEquationLmCut};
+        use foresight_planner::heuristics::transport::TransportLmCut;
         use foresight_planner::heuristics::Heuristic;
         let placed: Vec<usize> = balls.iter().map(|b| b % n).collect();
         let ptext = match shape {
@@ -400,7 +401,9 @@ proptest! {
         let (task, init, goal) = grounded(&ptext);
         let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
         let mut counting = OperatorCounting::new(relaxed.clone(), &task, &goal);
-        let mut weighted = StateEquationLmCut::new(relaxed, &task, &goal);
+        let mut weighted = StateEquationLmCut::new(relaxed.clone(), &task, &goal);
+        let mut transport = TransportLmCut::new(relaxed.clone(), &task, &goal).expect("the carry domain carries");
+        let mut weighted_transport = StateEquationLmCut::new(relaxed, &task, &goal).with_transport(&goal);
         let optimum = |s: &[u64]| optimum(&task, s, &goal);
         let mut state = init.clone();
         let mut parent = None;
@@ -408,9 +411,13 @@ proptest! {
             let here = optimum(&state);
             let hc = counting.evaluate_node(&state, k as u32, parent).value;
             let hw = weighted.evaluate_node(&state, k as u32, parent).value;
+            let ht = transport.evaluate_node(&state, k as u32, parent).value;
+            let hwt = weighted_transport.evaluate_node(&state, k as u32, parent).value;
             if let Some(c) = here {
                 prop_assert!(hc.is_some_and(|h| h <= c), "step {}: opcount {:?} > optimum {}", k, hc, c);
                 prop_assert!(hw.is_some_and(|h| h <= c), "step {}: lmcut-seq {:?} > optimum {}", k, hw, c);
+                prop_assert!(ht.is_some_and(|h| h <= c), "step {}: lmcut-transport {:?} > optimum {}", k, ht, c);
+                prop_assert!(hwt.is_some_and(|h| h <= c), "step {}: lmcut-seq-transport {:?} > optimum {}", k, hwt, c);
             }
             let ops: Vec<u32> = (0..task.operators.len() as u32)
                 .filter(|&o| applicable(&task.operators[o as usize], &state))
@@ -421,6 +428,24 @@ proptest! {
                     let bound = weighted.successor_bound(o, op.cost, hw);
                     if let Some(c) = optimum(&successor(op, &state)) {
                         prop_assert!(bound <= c, "step {}: bound {} after {} > optimum {}", k, bound, op.action, c);
+                    }
+                }
+            }
+            if let Some(hwt) = hwt {
+                for &o in &ops {
+                    let op = &task.operators[o as usize];
+                    let bound = weighted_transport.successor_bound(o, op.cost, hwt);
+                    if let Some(c) = optimum(&successor(op, &state)) {
+                        prop_assert!(bound <= c, "step {}: weighted transport bound {} after {} > optimum {}", k, bound, op.action, c);
+                    }
+                }
+            }
+            if let Some(ht) = ht {
+                for &o in &ops {
+                    let op = &task.operators[o as usize];
+                    let bound = transport.successor_bound(o, op.cost, ht);
+                    if let Some(c) = optimum(&successor(op, &state)) {
+                        prop_assert!(bound <= c, "step {}: transport bound {} after {} > optimum {}", k, bound, op.action, c);
                     }
                 }
             }
@@ -459,6 +484,51 @@ fn state_equation_sees_the_hand() {
     assert_eq!(lmcut, Some(27));
     assert!(counting.unwrap() >= 47, "{counting:?}");
     assert!(weighted.unwrap() >= 47, "{weighted:?}");
+}
+
+/// The transport bound sees the trips: two balls at p3 to carry to p0 (7 a step), one at a
+/// time. Optimum 124: four drives of 21 and 40 in picks and drops. LM-cut sees one drive
+/// and the four hand operations (61); the transport bound drives out to the balls once
+/// and carries each back (3 × 21) with the same hand operations, 103.
+#[test]
+fn transport_bound_counts_each_trip() {
+    use foresight_planner::heuristics::transport::TransportLmCut;
+    use foresight_planner::heuristics::Heuristic;
+    let p = problem(4, &[3, 3], "(and (free) (at b0 p0) (at b1 p0))");
+    let (task, init, goal) = grounded(&p);
+    assert_eq!(optimum(&task, &init, &goal), Some(124));
+    let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
+    let lmcut = HeuristicKind::Lmcut
+        .build(relaxed.clone())
+        .evaluate(&init)
+        .value;
+    let transport = TransportLmCut::new(relaxed, &task, &goal)
+        .expect("the carry domain carries")
+        .evaluate(&init)
+        .value;
+    assert_eq!(lmcut, Some(61));
+    assert_eq!(transport, Some(103));
+}
+
+/// The structure is checked on the operators, not guessed from names: a teleport that moves a
+/// ball without the robot, or a second hand, and there is no transport bound.
+#[test]
+fn transport_bound_needs_the_carrying_structure() {
+    use foresight_planner::heuristics::transport::TransportLmCut;
+    let p = problem(3, &[2], "(and (free) (at b0 p0))");
+    let teleport = DOMAIN.replacen(
+        "(:action paint",
+        "(:action beam :parameters (?x - ball ?a ?b - place) :precondition (at ?x ?a)
+    :effect (and (not (at ?x ?a)) (at ?x ?b) (increase (total-cost) 1)))
+  (:action paint",
+        1,
+    );
+    let (task, _, goal) = common::grounded_in(&teleport, &p);
+    let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
+    assert!(TransportLmCut::new(relaxed, &task, &goal).is_err());
+    let (task, _, goal) = grounded(&p);
+    let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
+    assert!(TransportLmCut::new(relaxed, &task, &goal).is_ok());
 }
 
 /// FF's relaxed plan picks with one free hand as often as it likes and leaves a place for
@@ -714,7 +784,7 @@ fn the_portfolio_hands_over_after_its_hmax_evaluations() {
         &goal,
         &SearchConfig {
             lazy: true,
-            ..astar(HeuristicKind::LmcutSeq)
+            ..astar(HeuristicKind::LmcutSeqTransport)
         },
     );
     let (portfolio, stats) = optimal_portfolio(&task, &init, &goal, &SearchConfig::default());

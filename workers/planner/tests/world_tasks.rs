@@ -116,6 +116,55 @@ fn every_task_is_solvable_with_lazy_weighted_astar() {
     );
 }
 
+/// A* with LM-cut plus the transport bound finds the optimal costs the portfolio finds, on
+/// every task of a restaurant and a home from random states (it is admissible there: a
+/// cost above the optimum, or a plan the portfolio beats, fails).
+#[test]
+fn transport_bound_keeps_optimal_costs() {
+    use foresight_planner::search::optimal_portfolio;
+    let transport = SearchConfig {
+        kind: SearchKind::Astar,
+        heuristic: HeuristicKind::LmcutTransport,
+        lazy: true,
+        time_limit: Some(Duration::from_secs(60)),
+        ..Default::default()
+    };
+    let portfolio = SearchConfig {
+        time_limit: Some(Duration::from_secs(60)),
+        ..Default::default()
+    };
+    let envs = [
+        restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural).unwrap(),
+        home::generate(3, HomeSettings { rooms: Some(4) }).unwrap(),
+    ];
+    let mut compared = 0;
+    for env in &envs {
+        let mut planner = EnvPlanner::new(env).unwrap();
+        for seed in [1] {
+            let state = states::random_state(env, seed).unwrap();
+            for t in &env.tasks.tasks {
+                let goal = planner.goal(env, &t.task.goal).unwrap();
+                let init = planner.search_state(env, &state);
+                let mut costs = Vec::new();
+                for (k, config) in [&transport, &portfolio].into_iter().enumerate() {
+                    let (outcome, _) = if k == 0 {
+                        search(&planner.task, &init, &goal, config)
+                    } else {
+                        optimal_portfolio(&planner.task, &init, &goal, config)
+                    };
+                    match outcome {
+                        Outcome::Solved { cost, .. } => costs.push(cost),
+                        other => panic!("{}: {other:?}", t.task.id),
+                    }
+                }
+                assert_eq!(costs[0], costs[1], "{} from state {seed}", t.task.id);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 20, "{compared}");
+}
+
 #[test]
 #[ignore = "diagnostic: per-task statistics of the optimal configuration"]
 fn restaurant_task_statistics() {

@@ -107,6 +107,11 @@ impl LmCut {
 }
 
 impl LmCut {
+    /// The relaxed task it runs on.
+    pub(crate) fn task(&self) -> &RelaxedTask {
+        &self.task
+    }
+
     /// The landmarks of the last evaluation: those filed for search node `node`, or of the
     /// last evaluation without a node.
     pub(crate) fn cuts_of(&self, node: Option<u32>) -> Option<&Cuts> {

@@ -6,6 +6,7 @@ pub mod hmax;
 pub mod lmcut;
 pub mod opcount;
 pub mod relaxed;
+pub mod transport;
 
 use crate::ground::{GoalSpec, GroundTask, State};
 
@@ -72,6 +73,12 @@ pub enum HeuristicKind {
     /// LM-cut under state-equation weights from the first state's LP (admissible; one
     /// LM-cut per state).
     LmcutSeq,
+    /// LM-cut plus a bound on carrying items one at a time ([`transport::TransportLmCut`];
+    /// admissible, at least LM-cut; LM-cut where the task has no robot carrying items).
+    LmcutTransport,
+    /// LM-cut under state-equation weights with the transport bound in LM-cut's share
+    /// (admissible; [`opcount::StateEquationLmCut::with_transport`]).
+    LmcutSeqTransport,
 }
 
 impl HeuristicKind {
@@ -103,11 +110,27 @@ impl HeuristicKind {
             HeuristicKind::LmcutSeq if task.ops.len() > opcount::MAX_OPERATORS_FOR_WEIGHTS => {
                 Box::new(lmcut::LmCut::new(task.factored(ground)))
             }
+            // Too large for the LP: LM-cut with the transport bound.
+            HeuristicKind::LmcutSeqTransport
+                if task.ops.len() > opcount::MAX_OPERATORS_FOR_WEIGHTS =>
+            {
+                HeuristicKind::LmcutTransport.build_projecting(task, ground, goal)
+            }
+            HeuristicKind::LmcutSeqTransport => Box::new(
+                opcount::StateEquationLmCut::new(task.factored(ground), ground, goal)
+                    .with_transport(goal),
+            ),
             HeuristicKind::LmcutSeq => Box::new(opcount::StateEquationLmCut::new(
                 task.factored(ground),
                 ground,
                 goal,
             )),
+            HeuristicKind::LmcutTransport => {
+                match transport::TransportLmCut::new(task.factored(ground), ground, goal) {
+                    Ok(h) => Box::new(h),
+                    Err(task) => Box::new(lmcut::LmCut::new(*task)),
+                }
+            }
             _ => self.build_for(task, Some(ground)),
         }
     }
@@ -123,9 +146,11 @@ impl HeuristicKind {
                 HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task).projecting(g)),
                 HeuristicKind::Ff => Box::new(ff::Ff::new(task).projecting(g)),
                 HeuristicKind::FfBalanced => Box::new(ff::Ff::new(task).projecting(g).balanced(g)),
-                HeuristicKind::Lmcut | HeuristicKind::Opcount | HeuristicKind::LmcutSeq => {
-                    Box::new(lmcut::LmCut::new(task.factored(g)))
-                }
+                HeuristicKind::Lmcut
+                | HeuristicKind::Opcount
+                | HeuristicKind::LmcutSeq
+                | HeuristicKind::LmcutTransport
+                | HeuristicKind::LmcutSeqTransport => Box::new(lmcut::LmCut::new(task.factored(g))),
             };
         }
         match self {
@@ -133,9 +158,11 @@ impl HeuristicKind {
             HeuristicKind::Hadd => Box::new(hmax::Propagation::hadd(task)),
             // Balancing reads the grounded task's deletes: without it, plain FF.
             HeuristicKind::Ff | HeuristicKind::FfBalanced => Box::new(ff::Ff::new(task)),
-            HeuristicKind::Lmcut | HeuristicKind::Opcount | HeuristicKind::LmcutSeq => {
-                Box::new(lmcut::LmCut::new(task))
-            }
+            HeuristicKind::Lmcut
+            | HeuristicKind::Opcount
+            | HeuristicKind::LmcutSeq
+            | HeuristicKind::LmcutTransport
+            | HeuristicKind::LmcutSeqTransport => Box::new(lmcut::LmCut::new(task)),
         }
     }
 }

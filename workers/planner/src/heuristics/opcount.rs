@@ -13,6 +13,7 @@
 //!   the weights) and a sum. The default optimal portfolio's second stage.
 use super::lmcut::{Cuts, LmCut};
 use super::relaxed::RelaxedTask;
+use super::transport::TransportBound;
 use super::{Evaluation, Heuristic};
 use crate::ground::{GoalSpec, GroundTask, State};
 use crate::hash::FastMap;
@@ -357,6 +358,9 @@ pub struct StateEquationLmCut<'g> {
     /// The last state evaluated and its potential, for successor bounds.
     last_state: State,
     last_potential: f64,
+    /// The transport bound on top of LM-cut's share ([`StateEquationLmCut::with_transport`]),
+    /// at LM-cut's (reduced) costs once prepared.
+    transport: Option<TransportBound<'g>>,
 }
 
 impl<'g> StateEquationLmCut<'g> {
@@ -374,7 +378,18 @@ impl<'g> StateEquationLmCut<'g> {
             effects: Rows::new(),
             last_state: State::new(),
             last_potential: 0.0,
+            transport: None,
         }
+    }
+
+    /// The same, with the transport bound ([`super::transport`]) in LM-cut's share where
+    /// `ground` has a robot carrying items: at the reduced costs, it bounds what the weights
+    /// leave of the moves, picks and places, added to the cuts that miss them.
+    pub fn with_transport(mut self, goal: &GoalSpec) -> Self {
+        if let Some(task) = &self.task {
+            self.transport = TransportBound::new(task, self.ground, goal);
+        }
+        self
     }
 
     /// The rows' weights: the dual of operator counting at `state` over its landmarks
@@ -505,7 +520,9 @@ impl<'g> StateEquationLmCut<'g> {
 
     /// The weights from the first state evaluated, and LM-cut at the reduced costs; or no
     /// weights (plain LM-cut) where the weighted estimate of that state is no higher than
-    /// plain LM-cut's (the large restaurants' serve-coffee: 779 against 781).
+    /// plain LM-cut's (the large restaurants' serve-coffee: 779 against 781). With the
+    /// transport bound, each side has it (at its own costs) in the comparison: the large
+    /// restaurants' serve-sandwich gets 852 weighted, 1,018 plain.
     fn prepare(&mut self, state: &State) {
         let task = self
             .task
@@ -513,6 +530,14 @@ impl<'g> StateEquationLmCut<'g> {
             .expect("the task until the first evaluation");
         let mut plain = LmCut::new(task.clone());
         let plain_value = plain.compute(state, None, None).value;
+        // With the transport bound, each side is compared with its own bound added.
+        let improved = |t: &mut Option<TransportBound<'g>>, lmcut: &LmCut, v: Option<u64>| {
+            v.map(|v| match t {
+                Some(t) => t.improve(lmcut, state, None, v),
+                None => v,
+            })
+        };
+        let plain_improved = improved(&mut self.transport, &plain, plain_value);
         if plain_value.is_some_and(|h| h > 0) {
             if let Some(cuts) = plain.cuts_of(None) {
                 let cuts = cuts.clone();
@@ -531,12 +556,19 @@ impl<'g> StateEquationLmCut<'g> {
         if self.weights.iter().any(|&w| w != 0.0) {
             let mut weighted = LmCut::new(self.reduced_task(task.clone()));
             let reduced = weighted.compute(state, None, None).value;
-            let better = match (reduced, plain_value) {
+            // The transport bound at the reduced costs (left out where it cannot know them).
+            let mut reduced_transport = self
+                .transport
+                .as_ref()
+                .and_then(|t| t.at_costs_of(weighted.task()));
+            let reduced = improved(&mut reduced_transport, &weighted, reduced);
+            let better = match (reduced, plain_improved) {
                 (Some(r), Some(p)) => whole(r as f64 + self.potential(state)) > p,
                 _ => false,
             };
             if better {
                 self.index_effects();
+                self.transport = reduced_transport;
                 self.lmcut = Some(weighted);
                 return;
             }
@@ -569,9 +601,12 @@ impl<'g> StateEquationLmCut<'g> {
         }
         let lmcut = self.lmcut.as_mut().expect("prepared");
         let evaluation = lmcut.compute(state, node, parent);
-        let Some(reduced) = evaluation.value else {
+        let Some(mut reduced) = evaluation.value else {
             return evaluation;
         };
+        if let Some(transport) = &mut self.transport {
+            reduced = transport.improve(lmcut, state, node, reduced);
+        }
         let potential = self.potential(state);
         self.last_state.clone_from(state);
         self.last_potential = potential;

@@ -1,0 +1,1295 @@
+//! LM-cut plus a transport bound, for tasks where one robot carries one item at a time.
+//!
+//! The delete relaxation lets the robot be everywhere at once and never lets go of what it
+//! picked, so on tasks that fetch several items to one place (coffee: a cup, a water jar and
+//! the grinds to the machine, then the cup to a table) LM-cut sees one pick per item and
+//! hardly any driving: 781 on a large restaurant's serve-coffee whose best plan costs 1,403.
+//! But while the robot holds an item, the item moves exactly as the robot does, and it
+//! holds one at a time. So if item `x` must be at places `v₁…vₖ` some time from now and end
+//! at `e`, the robot drives at least the shortest walk from where `x` is through every `vᵢ`
+//! to `e` *while holding `x`*, and those stretches are disjoint across items; `x` is also
+//! picked and placed once per place it must be put down.
+//!
+//! Which items must be where comes from LM-cut's own cuts: a cut is a disjunctive action
+//! landmark (some operator of it occurs in every plan), so where every operator of a cut
+//! needs some item of a set `S` at container `c` (make-coffee needs a servable item, a jar and
+//! grinds at the machine), some item of `S` is at `c` at some time from now. The bound takes
+//! the cheapest assignment of those needs (and the goal's final positions) to items.
+//!
+//! The two are added as a cost partition: the transport bound claims every move and the
+//! picks and places of every item it may assign; LM-cut keeps the cuts that contain none of
+//! those operators. The estimate is the larger of that sum and plain LM-cut, so never below
+//! LM-cut. Admissible wherever [`Carrying::detect`] finds the structure, which it checks on
+//! the grounded operators: a robot-location predicate changed only by moves, a hand that is
+//! free or holds exactly one item, and items that leave and reach containers only by pick and
+//! place at the robot's location.
+use super::lmcut::LmCut;
+use super::relaxed::RelaxedTask;
+use super::{Evaluation, Heuristic};
+use crate::ground::{test, GoalSpec, GroundTask, State};
+use crate::hash::FastMap;
+
+const NONE: u32 = u32::MAX;
+/// An unreachable distance (sums of a few stay far from overflowing).
+const FAR: u64 = u64::MAX / 16;
+/// Most assignments of needs to items tried per state; needs are left out (which keeps the
+/// bound admissible, only weaker) until the candidates' product fits.
+const MAX_ASSIGNMENTS: usize = 512;
+/// Most distinct places one item's walk is minimised over exactly (by permutations); above
+/// it, the farthest single detour stands in.
+const MAX_EXACT_VISITS: usize = 5;
+/// Needs of at most this many items make the second variant of the bound.
+const FEW_ITEMS: u32 = 3;
+/// Most visits of one item counted (the rest are left out: admissible, weaker).
+const MAX_VISITS: usize = 16;
+
+/// What a grounded operator does to the carrying structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum OpRole {
+    Other,
+    Move,
+    Pick(u32),
+    Place(u32),
+}
+
+/// What a fluent atom is in the carrying structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum AtomRole {
+    Other,
+    Robot(u32),
+    At { item: u32, loc: u32 },
+    Held(u32),
+    Free,
+}
+
+/// An item that can be carried.
+#[derive(Debug, Clone)]
+struct Item {
+    held: u32,
+    /// (location, atom) of each container it can be at.
+    at: Vec<(u32, u32)>,
+    pick_cost: u64,
+    place_cost: u64,
+}
+
+/// The carrying structure of a grounded task: one robot whose location only moves change,
+/// one hand, items picked from and placed at the robot's location. Detected once per task
+/// ([`GroundTask`]'s index keeps it).
+#[derive(Debug, Clone)]
+pub(crate) struct Carrying {
+    n_locs: usize,
+    /// Shortest move cost between locations (row-major), over the moves' costs.
+    dist: Vec<u64>,
+    robot_atoms: Vec<u32>,
+    free: u32,
+    items: Vec<Item>,
+    atom_role: Vec<AtomRole>,
+    op_role: Vec<OpRole>,
+    /// Per grounded operator, the location its robot precondition names (`NONE` if none).
+    op_robot_loc: Vec<u32>,
+    /// Per grounded operator, its action schema as a small number.
+    op_action: Vec<u32>,
+    /// Per grounded move, (from, to); `(NONE, NONE)` for other operators.
+    move_ends: Vec<(u32, u32)>,
+    /// How many grounded moves there are.
+    moves: usize,
+}
+
+impl Carrying {
+    /// The carrying structure of `task`, if it has one.
+    pub(crate) fn detect(task: &GroundTask) -> Option<Self> {
+        let mut pred_ids: FastMap<&str, u32> = FastMap::default();
+        let mut arity: Vec<usize> = Vec::new();
+        let pred: Vec<u32> = task
+            .atoms
+            .iter()
+            .map(|(p, args)| {
+                let next = pred_ids.len() as u32;
+                let id = *pred_ids.entry(p.as_str()).or_insert(next);
+                if id as usize == arity.len() {
+                    arity.push(args.len());
+                }
+                id
+            })
+            .collect();
+        // The robot: a unary predicate whose atoms exactly the moves change.
+        let robot = (0..arity.len() as u32).find(|&r| {
+            arity[r as usize] == 1
+                && task.operators.iter().any(|o| is_move(o, &pred, r))
+                && task.operators.iter().all(|o| {
+                    let touches = o
+                        .add()
+                        .iter()
+                        .chain(o.del())
+                        .any(|&a| pred[a as usize] == r);
+                    !touches || is_move(o, &pred, r)
+                })
+        })?;
+        // Hand, held and at: read off the first operator that looks like a pick, checked below.
+        let mut tried = 0;
+        for o in &task.operators {
+            if is_move(o, &pred, robot) || tried >= 4 {
+                continue;
+            }
+            let free = o
+                .del()
+                .iter()
+                .find(|&&a| arity[pred[a as usize] as usize] == 0);
+            let held = o.add().iter().find(|&&a| {
+                let p = pred[a as usize];
+                p != robot && arity[p as usize] == 1
+            });
+            let at = o
+                .del()
+                .iter()
+                .find(|&&a| arity[pred[a as usize] as usize] == 2);
+            let (Some(&free), Some(&held), Some(&at)) = (free, held, at) else {
+                continue;
+            };
+            tried += 1;
+            let roles = (pred[free as usize], pred[held as usize], pred[at as usize]);
+            if let Some(c) = Self::check(task, &pred, robot, roles) {
+                return Some(c);
+            }
+        }
+        None
+    }
+
+    /// The structure with these predicates as robot, (hand-free, holding, at), if every
+    /// operator fits it.
+    fn check(
+        task: &GroundTask,
+        pred: &[u32],
+        robot: u32,
+        (free_p, held_p, at_p): (u32, u32, u32),
+    ) -> Option<Self> {
+        let mut loc_of_object: FastMap<u32, u32> = FastMap::default();
+        let mut robot_atoms = Vec::new();
+        let mut item_of_object: FastMap<u32, u32> = FastMap::default();
+        let mut items: Vec<Item> = Vec::new();
+        let mut atom_role = vec![AtomRole::Other; task.atoms.len()];
+        let mut free = NONE;
+        for (a, (_, args)) in task.atoms.iter().enumerate() {
+            let p = pred[a];
+            if p == robot {
+                let loc = robot_atoms.len() as u32;
+                loc_of_object.insert(args[0], loc);
+                robot_atoms.push(a as u32);
+                atom_role[a] = AtomRole::Robot(loc);
+            } else if p == free_p {
+                free = a as u32;
+                atom_role[a] = AtomRole::Free;
+            } else if p == held_p {
+                let item = items.len() as u32;
+                item_of_object.insert(args[0], item);
+                items.push(Item {
+                    held: a as u32,
+                    at: Vec::new(),
+                    pick_cost: FAR,
+                    place_cost: FAR,
+                });
+                atom_role[a] = AtomRole::Held(item);
+            }
+        }
+        for (a, (_, args)) in task.atoms.iter().enumerate() {
+            if pred[a] == at_p {
+                // An item without a holding atom, or a container the robot cannot be at,
+                // would be moved by other means (or never): no structure.
+                let item = *item_of_object.get(&args[0])?;
+                let loc = *loc_of_object.get(&args[1])?;
+                items[item as usize].at.push((loc, a as u32));
+                atom_role[a] = AtomRole::At { item, loc };
+            }
+        }
+        if free == NONE || items.is_empty() {
+            return None;
+        }
+        let n_locs = robot_atoms.len();
+        let mut dist = vec![FAR; n_locs * n_locs];
+        for l in 0..n_locs {
+            dist[l * n_locs + l] = 0;
+        }
+        let mut actions: FastMap<&str, u32> = FastMap::default();
+        let mut op_role = Vec::with_capacity(task.operators.len());
+        let mut op_robot_loc = Vec::with_capacity(task.operators.len());
+        let mut op_action = Vec::with_capacity(task.operators.len());
+        let mut move_ends = Vec::with_capacity(task.operators.len());
+        for o in &task.operators {
+            move_ends.push((NONE, NONE));
+            let next = actions.len() as u32;
+            op_action.push(*actions.entry(&o.action).or_insert(next));
+            let mut robot_loc = NONE;
+            for &a in o.pre_pos() {
+                if let AtomRole::Robot(l) = atom_role[a as usize] {
+                    robot_loc = if robot_loc == NONE { l } else { NONE - 1 };
+                }
+            }
+            if robot_loc == NONE - 1 {
+                robot_loc = NONE;
+            }
+            op_robot_loc.push(robot_loc);
+            if is_move(o, pred, robot) {
+                let (AtomRole::Robot(from), AtomRole::Robot(to)) = (
+                    atom_role[o.del()[0] as usize],
+                    atom_role[o.add()[0] as usize],
+                ) else {
+                    return None;
+                };
+                let d = &mut dist[from as usize * n_locs + to as usize];
+                *d = (*d).min(o.cost);
+                op_role.push(OpRole::Move);
+                *move_ends.last_mut().expect("pushed") = (from, to);
+                continue;
+            }
+            let role = |a: &u32| atom_role[*a as usize];
+            let (mut held_add, mut held_del, mut at_add, mut at_del) = (NONE, NONE, NONE, NONE);
+            let (mut free_add, mut free_del) = (false, false);
+            let mut count = 0;
+            for (a, added) in o
+                .add()
+                .iter()
+                .map(|a| (a, true))
+                .chain(o.del().iter().map(|a| (a, false)))
+            {
+                match (role(a), added) {
+                    (AtomRole::Other, _) => continue,
+                    (AtomRole::Robot(_), _) => return None,
+                    (AtomRole::Free, true) => free_add = true,
+                    (AtomRole::Free, false) => free_del = true,
+                    (AtomRole::Held(_), true) => held_add = *a,
+                    (AtomRole::Held(_), false) => held_del = *a,
+                    (AtomRole::At { .. }, true) => at_add = *a,
+                    (AtomRole::At { .. }, false) => at_del = *a,
+                }
+                count += 1;
+            }
+            if count == 0 {
+                op_role.push(OpRole::Other);
+                continue;
+            }
+            let pre = o.pre_pos();
+            let item_of = |a: u32| match atom_role[a as usize] {
+                AtomRole::Held(i) | AtomRole::At { item: i, .. } => i,
+                _ => NONE,
+            };
+            let loc_of = |a: u32| match atom_role[a as usize] {
+                AtomRole::At { loc, .. } => loc,
+                _ => NONE,
+            };
+            // A pick: at(x, c) and the hand's freedom become holding(x), with the robot at c.
+            let pick = count == 3
+                && held_add != NONE
+                && at_del != NONE
+                && free_del
+                && item_of(held_add) == item_of(at_del)
+                && pre.contains(&at_del)
+                && pre.contains(&free)
+                && robot_loc == loc_of(at_del);
+            // A place: holding(x) becomes at(x, c) and a free hand, with the robot at c.
+            let place = count == 3
+                && held_del != NONE
+                && at_add != NONE
+                && free_add
+                && item_of(held_del) == item_of(at_add)
+                && pre.contains(&held_del)
+                && robot_loc == loc_of(at_add);
+            if pick {
+                let item = &mut items[item_of(held_add) as usize];
+                item.pick_cost = item.pick_cost.min(o.cost);
+                op_role.push(OpRole::Pick(item_of(held_add)));
+            } else if place {
+                let item = &mut items[item_of(held_del) as usize];
+                item.place_cost = item.place_cost.min(o.cost);
+                op_role.push(OpRole::Place(item_of(held_del)));
+            } else {
+                return None;
+            }
+        }
+        close_distances(&mut dist, n_locs);
+        let moves = move_ends.iter().filter(|e| e.0 != NONE).count();
+        Some(Self {
+            n_locs,
+            dist,
+            robot_atoms,
+            free,
+            items,
+            atom_role,
+            op_role,
+            op_robot_loc,
+            op_action,
+            move_ends,
+            moves,
+        })
+    }
+}
+
+/// Shortest paths over direct costs (Floyd-Warshall: a few dozen locations).
+fn close_distances(dist: &mut [u64], n: usize) {
+    for k in 0..n {
+        for i in 0..n {
+            let ik = dist[i * n + k];
+            if ik >= FAR {
+                continue;
+            }
+            for j in 0..n {
+                let via = ik + dist[k * n + j];
+                if via < dist[i * n + j] {
+                    dist[i * n + j] = via;
+                }
+            }
+        }
+    }
+}
+
+/// A move: one robot atom, true before, becomes another; nothing else changes.
+fn is_move(o: &crate::ground::Operator, pred: &[u32], robot: u32) -> bool {
+    o.add().len() == 1
+        && o.del().len() == 1
+        && pred[o.add()[0] as usize] == robot
+        && pred[o.del()[0] as usize] == robot
+        && o.add()[0] != o.del()[0]
+        && o.pre_pos().contains(&o.del()[0])
+}
+
+/// How an operator needs an item at a place: put there (`At`), held there (`Held`), or
+/// either (where operators of one cut differ).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    At,
+    Held,
+    Either,
+}
+
+impl Kind {
+    fn join(self, other: Kind) -> Kind {
+        if self == other {
+            self
+        } else {
+            Kind::Either
+        }
+    }
+}
+
+/// Where the goal leaves an item: at a place, or anywhere but a place (put down, the goal
+/// asking for a free hand).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    At(u32),
+    Away(u32),
+}
+
+/// One item an operator needs at a place; `key` tells apart the operator's parameters (an
+/// operator may need several items at one place).
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    key: u32,
+    loc: u32,
+    item: u32,
+    kind: Kind,
+}
+
+/// Claims of a relaxed operator's cost by the transport bound.
+const UNCLAIMED: u32 = u32::MAX;
+const ALWAYS: u32 = u32::MAX - 1;
+
+/// Some item of `items` (a bit set) must be at `loc` some time from now.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Need {
+    loc: u32,
+    kind: Kind,
+    items: Vec<u64>,
+}
+
+#[derive(Clone)]
+/// The transport bound over the cuts of an LM-cut run (module docs), at the task's costs or
+/// at reduced ones ([`TransportBound::at_costs_of`]).
+pub(crate) struct TransportBound<'g> {
+    carrying: &'g Carrying,
+    /// The costs the bound counts: shortest drives, and each item's cheapest pick and place.
+    dist: Vec<u64>,
+    pick_cost: Vec<u64>,
+    place_cost: Vec<u64>,
+    /// Per relaxed operator: its slots (`slots[slot_start[o]..slot_start[o + 1]]`), its
+    /// schema (`NONE` if its members differ) and what of its cost the bound claims.
+    slots: Vec<Slot>,
+    slot_start: Vec<u32>,
+    action: Vec<u32>,
+    claim: Vec<u32>,
+    /// The goal's final positions (item, location), where the goal is one conjunction.
+    ends: Vec<(u32, End)>,
+    words: usize,
+    /// Slot classes (operators sharing a parameter slot at one place) that are landmarks at
+    /// the first state evaluated: (need, the class's operators); `None` before it.
+    classes: Option<Vec<(Need, Vec<u32>)>>,
+    reach: Reachability,
+    // Buffers reused across evaluations.
+    needs: Vec<Need>,
+    pos: Vec<(u32, bool)>,
+}
+
+impl<'g> TransportBound<'g> {
+    /// The bound for LM-cut's relaxed task `task` (plain or projected) of `ground` with
+    /// `goal`, at `ground`'s costs; `None` where `ground` has no carrying structure.
+    pub(crate) fn new(task: &RelaxedTask, ground: &'g GroundTask, goal: &GoalSpec) -> Option<Self> {
+        let carrying = ground.index().carrying(ground)?;
+        let n_ops = task.ops.len();
+        let mut slots = Vec::new();
+        let mut slot_start = Vec::with_capacity(n_ops + 1);
+        let mut action = vec![NONE; n_ops];
+        let mut claim = vec![UNCLAIMED; n_ops];
+        let mut members: Vec<u32> = Vec::new();
+        let mut member_slots: Vec<Slot> = Vec::new();
+        let mut merged: Vec<Slot> = Vec::new();
+        for (o, op) in task.ops.iter().enumerate() {
+            slot_start.push(slots.len() as u32);
+            members.clear();
+            match (op.original, &task.projection) {
+                (Some(g), _) => members.push(g),
+                (None, Some(p)) => members.extend(p.originals(o)),
+                (None, None) => {}
+            }
+            if op.cost == 0 || members.is_empty() {
+                continue;
+            }
+            // Claims: moves always; picks and places by item.
+            let mut c = UNCLAIMED;
+            for &m in &members {
+                let this = match carrying.op_role[m as usize] {
+                    OpRole::Move => ALWAYS,
+                    OpRole::Pick(x) | OpRole::Place(x) => x,
+                    OpRole::Other => UNCLAIMED,
+                };
+                c = match (c, this) {
+                    (_, ALWAYS) | (ALWAYS, _) => ALWAYS,
+                    (UNCLAIMED, t) => t,
+                    (c, t) if c == t => c,
+                    _ => ALWAYS,
+                };
+            }
+            claim[o] = c;
+            let a0 = carrying.op_action[members[0] as usize];
+            if members
+                .iter()
+                .all(|&m| carrying.op_action[m as usize] == a0)
+            {
+                action[o] = a0;
+            }
+            // Slots: the (parameter, place) pairs every member has, with all their items.
+            merged.clear();
+            for (k, &m) in members.iter().enumerate() {
+                member_slots.clear();
+                grounded_slots(ground, carrying, m, &mut member_slots);
+                if k > 0 {
+                    merged.retain(|s| {
+                        member_slots
+                            .iter()
+                            .any(|t| t.key == s.key && t.loc == s.loc)
+                    });
+                }
+                for t in &member_slots {
+                    let same = |s: &Slot| s.key == t.key && s.loc == t.loc;
+                    let Some(kind) = merged.iter().find(|s| same(s)).map(|s| s.kind.join(t.kind))
+                    else {
+                        if k == 0 {
+                            merged.push(*t);
+                        }
+                        continue;
+                    };
+                    for s in merged.iter_mut().filter(|s| same(s)) {
+                        s.kind = kind;
+                    }
+                    if !merged.iter().any(|s| same(s) && s.item == t.item) {
+                        merged.push(Slot { kind, ..*t });
+                    }
+                }
+                if merged.is_empty() {
+                    break;
+                }
+            }
+            slots.extend_from_slice(&merged);
+        }
+        slot_start.push(slots.len() as u32);
+        let mut ends: Vec<(u32, End)> = Vec::new();
+        if let [(pos, neg)] = goal.clauses.as_slice() {
+            for &a in pos {
+                if let AtomRole::At { item, loc } = carrying.atom_role[a as usize] {
+                    ends.push((item, End::At(loc)));
+                }
+            }
+            // Without a free hand in the goal, an item may end held, which is nowhere.
+            if pos.contains(&carrying.free) {
+                for &a in neg {
+                    if let AtomRole::At { item, loc } = carrying.atom_role[a as usize] {
+                        if !ends.iter().any(|&(x, _)| x == item) {
+                            ends.push((item, End::Away(loc)));
+                        }
+                    }
+                }
+            }
+        }
+        let words = carrying.items.len().div_ceil(64);
+        Some(Self {
+            carrying,
+            dist: carrying.dist.clone(),
+            pick_cost: carrying.items.iter().map(|i| i.pick_cost).collect(),
+            place_cost: carrying.items.iter().map(|i| i.place_cost).collect(),
+            slots,
+            slot_start,
+            action,
+            claim,
+            ends,
+            words,
+            classes: None,
+            reach: Reachability::default(),
+            needs: Vec::new(),
+            pos: Vec::new(),
+        })
+    }
+
+    /// The bound at the costs of `task` (the task it was made for, its operators' costs
+    /// changed, e.g. reduced by state-equation weights): a grounded operator costs what the
+    /// relaxed operator standing for it costs. `None` where some move has no relaxed
+    /// operator (its reduced cost is unknown; 0 would break the shortest drives).
+    pub(crate) fn at_costs_of(&self, task: &RelaxedTask) -> Option<Self> {
+        let c = self.carrying;
+        let n = c.n_locs;
+        let mut dist = vec![FAR; n * n];
+        for l in 0..n {
+            dist[l * n + l] = 0;
+        }
+        let mut pick_cost = vec![FAR; c.items.len()];
+        let mut place_cost = vec![FAR; c.items.len()];
+        let mut moves_seen = 0;
+        let mut seen = vec![false; c.op_role.len()];
+        for (o, op) in task.ops.iter().enumerate() {
+            let members: Vec<u32> = match (op.original, &task.projection) {
+                (Some(g), _) => vec![g],
+                (None, Some(p)) => p.originals(o).collect(),
+                (None, None) => Vec::new(),
+            };
+            for m in members {
+                let m = m as usize;
+                match c.op_role[m] {
+                    OpRole::Move => {
+                        let (from, to) = c.move_ends[m];
+                        let d = &mut dist[from as usize * n + to as usize];
+                        *d = (*d).min(op.cost);
+                        if !seen[m] {
+                            moves_seen += 1;
+                        }
+                    }
+                    OpRole::Pick(x) => pick_cost[x as usize] = pick_cost[x as usize].min(op.cost),
+                    OpRole::Place(x) => {
+                        place_cost[x as usize] = place_cost[x as usize].min(op.cost)
+                    }
+                    OpRole::Other => {}
+                }
+                seen[m] = true;
+            }
+        }
+        if moves_seen < c.moves {
+            return None;
+        }
+        // An item whose picks (or places) the relaxation left out: counted at nothing.
+        for (x, item) in c.items.iter().enumerate() {
+            if pick_cost[x] >= FAR && item.pick_cost < FAR {
+                pick_cost[x] = 0;
+            }
+            if place_cost[x] >= FAR && item.place_cost < FAR {
+                place_cost[x] = 0;
+            }
+        }
+        close_distances(&mut dist, n);
+        Some(Self {
+            dist,
+            pick_cost,
+            place_cost,
+            ..self.clone()
+        })
+    }
+
+    fn d(&self, from: u32, to: u32) -> u64 {
+        self.dist[from as usize * self.carrying.n_locs + to as usize]
+    }
+
+    fn slots_of(&self, o: u32) -> &[Slot] {
+        let o = o as usize;
+        &self.slots[self.slot_start[o] as usize..self.slot_start[o + 1] as usize]
+    }
+
+    /// Every item's place now: (location, held), or `None` where the state breaks the
+    /// structure's invariants (then the bound is not used).
+    fn positions(&mut self, state: &State) -> Option<u32> {
+        let c = self.carrying;
+        let mut robot = NONE;
+        for (l, &a) in c.robot_atoms.iter().enumerate() {
+            if test(state, a) {
+                if robot != NONE {
+                    return None;
+                }
+                robot = l as u32;
+            }
+        }
+        if robot == NONE {
+            return None;
+        }
+        let mut held = 0;
+        self.pos.clear();
+        for item in &c.items {
+            let is_held = test(state, item.held);
+            held += is_held as usize;
+            let mut at = item.at.iter().filter(|&&(_, a)| test(state, a));
+            let p = match (is_held, at.next(), at.next()) {
+                (true, None, _) => (robot, true),
+                (false, Some(&(l, _)), None) => (l, false),
+                _ => return None,
+            };
+            self.pos.push(p);
+        }
+        if held + test(state, c.free) as usize != 1 {
+            return None;
+        }
+        Some(robot)
+    }
+
+    /// The needs LM-cut's last cuts (of `node`) show, less those the state meets already.
+    fn collect_needs(&mut self, lmcut: &LmCut, node: Option<u32>, state: &State, robot: u32) {
+        let mut needs = std::mem::take(&mut self.needs);
+        needs.clear();
+        let Some(cuts) = lmcut.cuts_of(node) else {
+            self.needs = needs;
+            return;
+        };
+        let mut found: Vec<Need> = Vec::new();
+        for k in 0..cuts.len() {
+            let (ops, _) = cuts.get(k);
+            let Some(&first) = ops.first() else { continue };
+            let a0 = self.action[first as usize];
+            let same_schema = a0 != NONE && ops.iter().all(|&o| self.action[o as usize] == a0);
+            found.clear();
+            for s in self.slots_of(first) {
+                // Same schema: one need per parameter slot; else one per place.
+                let matches = |t: &Slot| t.loc == s.loc && (!same_schema || t.key == s.key);
+                if !same_schema && found.iter().any(|n| n.loc == s.loc) {
+                    continue;
+                }
+                let mut need = Need {
+                    loc: s.loc,
+                    kind: s.kind,
+                    items: vec![0; self.words],
+                };
+                let mut everywhere = true;
+                for &o in ops {
+                    let mut any = false;
+                    for t in self.slots_of(o).iter().filter(|t| matches(t)) {
+                        any = true;
+                        need.kind = need.kind.join(t.kind);
+                        need.items[t.item as usize / 64] |= 1 << (t.item % 64);
+                    }
+                    if !any {
+                        everywhere = false;
+                        break;
+                    }
+                }
+                if everywhere {
+                    found.push(need);
+                }
+            }
+            for need in found.drain(..) {
+                if !self.met(&need, state, robot) && !needs.contains(&need) {
+                    needs.push(need);
+                }
+            }
+        }
+        self.needs = needs;
+    }
+
+    /// Adds the needs of the slot classes that are landmarks here: found at the first state
+    /// (every class tested), then tested again in each state where they are not met.
+    fn class_needs(&mut self, lmcut: &LmCut, state: &State, robot: u32) {
+        let classes = match self.classes.take() {
+            Some(c) => c,
+            None => self.all_classes(),
+        };
+        let mut kept = Vec::with_capacity(classes.len());
+        let first = self.reach.tested == 0;
+        for (need, ops) in classes {
+            if self.met(&need, state, robot) {
+                // Met now; later states may need it again, so it stays, untested here.
+                if !first {
+                    kept.push((need, ops));
+                }
+                continue;
+            }
+            let task = lmcut.task();
+            if self.reach.goal_reachable_without(task, state, &ops) {
+                if !first {
+                    kept.push((need, ops));
+                }
+                continue;
+            }
+            if !self.needs.contains(&need) {
+                self.needs.push(need.clone());
+            }
+            kept.push((need, ops));
+        }
+        self.classes = Some(kept);
+    }
+
+    /// Every slot class of the operators other than moves, picks and places: the relaxed
+    /// operators with a slot of the same parameter at the same place, with the items they
+    /// name there.
+    fn all_classes(&self) -> Vec<(Need, Vec<u32>)> {
+        let mut by_slot: FastMap<(u32, u32), (Need, Vec<u32>)> = FastMap::default();
+        for o in 0..self.action.len() as u32 {
+            // Picks and places need an item where they pick or put it: the goal's final
+            // positions and the cuts show those, and testing every (item, container) pair
+            // of a house would cost hundreds of explorations at the first state.
+            if self.claim[o as usize] != UNCLAIMED {
+                continue;
+            }
+            for s in self.slots_of(o) {
+                let entry = by_slot.entry((s.key, s.loc)).or_insert_with(|| {
+                    (
+                        Need {
+                            loc: s.loc,
+                            kind: s.kind,
+                            items: vec![0; self.words],
+                        },
+                        Vec::new(),
+                    )
+                });
+                entry.0.kind = entry.0.kind.join(s.kind);
+                entry.0.items[s.item as usize / 64] |= 1 << (s.item % 64);
+                if entry.1.last() != Some(&o) {
+                    entry.1.push(o);
+                }
+            }
+        }
+        let mut classes: Vec<(Need, Vec<u32>)> = by_slot.into_values().collect();
+        // Deterministic order whatever the hash map's.
+        classes.sort_by(|a, b| (a.0.loc, &a.0.items, &a.1).cmp(&(b.0.loc, &b.0.items, &b.1)));
+        classes
+    }
+
+    /// Whether some item of the need is where it needs to be now.
+    fn met(&self, need: &Need, state: &State, robot: u32) -> bool {
+        let c = self.carrying;
+        items_of(&need.items).any(|x| {
+            let item = &c.items[x as usize];
+            let at = item
+                .at
+                .iter()
+                .any(|&(l, a)| l == need.loc && test(state, a));
+            let held = robot == need.loc && test(state, item.held);
+            match need.kind {
+                Kind::At => at,
+                Kind::Held => held,
+                Kind::Either => at || held,
+            }
+        })
+    }
+
+    /// Least transport cost of item `x` visiting `visits` (place, kind) and ending at `end`.
+    fn item_cost(&self, x: u32, visits: &[(u32, Kind)], end: Option<End>) -> u64 {
+        let (p, held) = self.pos[x as usize];
+        let done = match end {
+            None => true,
+            Some(End::At(e)) => e == p && !held,
+            Some(End::Away(e)) => e != p && !held,
+        };
+        if visits.is_empty() && done {
+            return 0;
+        }
+        let mut locs = [0u32; MAX_VISITS];
+        let mut n_locs = 0;
+        let mut places = [0u32; MAX_VISITS + 1];
+        let mut n_places = 0;
+        for &(l, kind) in visits.iter().take(MAX_VISITS) {
+            if !locs[..n_locs].contains(&l) {
+                locs[n_locs] = l;
+                n_locs += 1;
+            }
+            if kind == Kind::At && !places[..n_places].contains(&l) {
+                places[n_places] = l;
+                n_places += 1;
+            }
+        }
+        match end {
+            Some(End::At(e)) if !places[..n_places].contains(&e) => n_places += 1,
+            // The last put-down is somewhere else than `e`: one of the places, or one more.
+            Some(End::Away(e)) if places[..n_places].iter().all(|&l| l == e) => n_places += 1,
+            _ => {}
+        }
+        let locs = &mut locs[..n_locs];
+        let walk = if locs.len() <= MAX_EXACT_VISITS {
+            let mut best = FAR;
+            shortest_walk(self, x, p, locs, 0, 0, end, &mut best);
+            best
+        } else {
+            locs.iter()
+                .map(|&l| self.d(p, l) + self.finish(x, l, end))
+                .max()
+                .unwrap_or(0)
+        };
+        // A need not met now needs the item picked (to be put or held there); each place
+        // it must be put down needs a pick before it.
+        let picks = if held {
+            n_places.saturating_sub(1)
+        } else {
+            n_places.max(!visits.is_empty() as usize)
+        } as u64;
+        walk + picks * self.pick_cost[x as usize] + n_places as u64 * self.place_cost[x as usize]
+    }
+
+    /// The least drive from `at` to where item `x` must end.
+    fn finish(&self, x: u32, at: u32, end: Option<End>) -> u64 {
+        let c = self.carrying;
+        match end {
+            None => 0,
+            Some(End::At(e)) => self.d(at, e),
+            Some(End::Away(e)) => c.items[x as usize]
+                .at
+                .iter()
+                .filter(|&&(l, _)| l != e)
+                .map(|&(l, _)| self.d(at, l))
+                .min()
+                .unwrap_or(FAR),
+        }
+    }
+
+    /// The transport bound and the items whose picks and places it claims.
+    fn bound(&self, robot: u32, claimed: &mut [u64]) -> u64 {
+        let c = self.carrying;
+        let n_items = c.items.len();
+        // Items the goal puts somewhere they are not.
+        let mut end_of: Vec<Option<End>> = vec![None; n_items];
+        for &(x, e) in &self.ends {
+            end_of[x as usize] = Some(e);
+        }
+        // How many needs (and ends) each item could serve: an item in one need only is
+        // interchangeable with the others of that need, so only the cheapest matters.
+        let mut uses = vec![0u32; n_items];
+        for need in &self.needs {
+            for x in items_of(&need.items) {
+                uses[x as usize] += 1;
+            }
+        }
+        for &(x, _) in &self.ends {
+            uses[x as usize] += 1;
+        }
+        let end = |x: u32| end_of[x as usize];
+        let mut candidates: Vec<Vec<u32>> = Vec::with_capacity(self.needs.len());
+        for need in &self.needs {
+            let mut list = Vec::new();
+            let mut best_single = (FAR, NONE);
+            for x in items_of(&need.items) {
+                if self.pick_cost[x as usize] >= FAR || self.place_cost[x as usize] >= FAR {
+                    continue;
+                }
+                if uses[x as usize] > 1 {
+                    list.push(x);
+                } else {
+                    let cost = self.item_cost(x, &[(need.loc, need.kind)], None);
+                    if cost < best_single.0 {
+                        best_single = (cost, x);
+                    }
+                }
+            }
+            if best_single.1 != NONE {
+                list.push(best_single.1);
+            }
+            candidates.push(list);
+        }
+        // Leave out the needs with most candidates until the assignments are few enough.
+        let mut active: Vec<usize> = (0..self.needs.len())
+            .filter(|&k| !candidates[k].is_empty())
+            .collect();
+        loop {
+            let product = active
+                .iter()
+                .try_fold(1usize, |p, &k| p.checked_mul(candidates[k].len()))
+                .unwrap_or(usize::MAX);
+            if product <= MAX_ASSIGNMENTS {
+                break;
+            }
+            let widest = (0..active.len())
+                .max_by_key(|&i| candidates[active[i]].len())
+                .expect("a product over 1 has a need");
+            active.remove(widest);
+        }
+        // The items the bound may charge: every item of an active need, and the items the
+        // goal puts elsewhere.
+        claimed.fill(0);
+        for &k in &active {
+            for (w, &bits) in claimed.iter_mut().zip(&self.needs[k].items) {
+                *w |= bits;
+            }
+        }
+        for &(x, e) in &self.ends {
+            let (p, held) = self.pos[x as usize];
+            let done = match e {
+                End::At(l) => p == l && !held,
+                End::Away(l) => p != l && !held,
+            };
+            if !done {
+                claimed[x as usize / 64] |= 1 << (x % 64);
+            }
+        }
+        if claimed.iter().all(|&w| w == 0) {
+            return 0;
+        }
+        // Before the first pick of a claimed item (unless one is in hand) the robot drives to
+        // it, holding nothing the bound counts.
+        let first_leg = if items_of(claimed).any(|x| self.pos[x as usize].1) {
+            0
+        } else {
+            items_of(claimed)
+                .map(|x| self.d(robot, self.pos[x as usize].0))
+                .min()
+                .unwrap_or(0)
+        };
+        let mut involved: Vec<u32> = active
+            .iter()
+            .flat_map(|&k| candidates[k].iter().copied())
+            .chain(self.ends.iter().map(|&(x, _)| x))
+            .collect();
+        involved.sort_unstable();
+        involved.dedup();
+        let mut visits: Vec<Vec<(u32, Kind)>> = vec![Vec::new(); n_items];
+        let mut best = FAR;
+        let problem = Assignment {
+            active: &active,
+            candidates: &candidates,
+            involved: &involved,
+            end: &end,
+        };
+        self.assign(&problem, 0, &mut visits, &mut best);
+        if best >= FAR {
+            return 0;
+        }
+        best + first_leg
+    }
+
+    /// Cheapest assignment of needs `a.active[k..]` to their candidates, given `visits` so
+    /// far; keeps the least total in `best`.
+    fn assign(
+        &self,
+        a: &Assignment<'_>,
+        k: usize,
+        visits: &mut [Vec<(u32, Kind)>],
+        best: &mut u64,
+    ) {
+        if k == a.active.len() {
+            let mut total = 0u64;
+            for &x in a.involved {
+                total += self.item_cost(x, &visits[x as usize], (a.end)(x));
+                if total >= *best {
+                    return;
+                }
+            }
+            *best = (*best).min(total);
+            return;
+        }
+        let need = &self.needs[a.active[k]];
+        for &x in &a.candidates[a.active[k]] {
+            visits[x as usize].push((need.loc, need.kind));
+            self.assign(a, k + 1, visits, best);
+            visits[x as usize].pop();
+        }
+    }
+
+    /// The larger of `lm` (LM-cut's value for `state`, whose cuts `lmcut` filed under
+    /// `node`) and the transport bound plus the cuts it leaves LM-cut.
+    pub(crate) fn improve(
+        &mut self,
+        lmcut: &LmCut,
+        state: &State,
+        node: Option<u32>,
+        lm: u64,
+    ) -> u64 {
+        let Some(robot) = self.positions(state) else {
+            return lm;
+        };
+        self.collect_needs(lmcut, node, state, robot);
+        self.class_needs(lmcut, state, robot);
+        drop_dominated(&mut self.needs);
+        // The bound claims the picks and places of every item a need could take, and the
+        // cuts with any of them leave LM-cut's share: needs of many items can cost LM-cut
+        // more than they add. So three variants, the best kept: every need; the needs of a
+        // few items; only the goal's final positions.
+        let all = std::mem::take(&mut self.needs);
+        let mut best = lm;
+        let mut claimed = vec![0u64; self.words];
+        let mut tried: Vec<usize> = Vec::new();
+        for variant in 0..3 {
+            self.needs.clear();
+            self.needs.extend(
+                all.iter()
+                    .filter(|n| match variant {
+                        0 => true,
+                        1 => n.items.iter().map(|w| w.count_ones()).sum::<u32>() <= FEW_ITEMS,
+                        _ => false,
+                    })
+                    .cloned(),
+            );
+            if tried.contains(&self.needs.len()) {
+                continue;
+            }
+            tried.push(self.needs.len());
+            let transport = self.bound(robot, &mut claimed);
+            if transport == 0 {
+                continue;
+            }
+            let Some(cuts) = lmcut.cuts_of(node) else {
+                break;
+            };
+            let mut kept = 0u64;
+            for k in 0..cuts.len() {
+                let (ops, weight) = cuts.get(k);
+                let hit = ops.iter().any(|&o| match self.claim[o as usize] {
+                    UNCLAIMED => false,
+                    ALWAYS => true,
+                    x => claimed[x as usize / 64] & (1 << (x % 64)) != 0,
+                });
+                if !hit {
+                    kept += weight;
+                }
+            }
+            best = best.max(kept + transport);
+        }
+        self.needs = all;
+        best
+    }
+}
+
+/// What [`TransportBound::assign`] searches over: the needs in play, each one's candidate
+/// items, every item whose cost counts, and where the goal leaves each item.
+struct Assignment<'a> {
+    active: &'a [usize],
+    candidates: &'a [Vec<u32>],
+    involved: &'a [u32],
+    end: &'a dyn Fn(u32) -> Option<End>,
+}
+
+/// Leaves out the needs that another need at the same place implies (its items a subset,
+/// its kind as strict or putting where the other holds): the item that meets the stronger meets them at no extra cost, so
+/// they never raise the bound, and they multiply the assignments tried.
+fn drop_dominated(needs: &mut Vec<Need>) {
+    let implies = |a: &Need, b: &Need| {
+        a.loc == b.loc
+            // Put there implies held there, just before.
+            && (a.kind == b.kind || b.kind == Kind::Either || (a.kind, b.kind) == (Kind::At, Kind::Held))
+            && a.items.iter().zip(&b.items).all(|(x, y)| x & !y == 0)
+    };
+    let mut k = 0;
+    while k < needs.len() {
+        let dominated = (0..needs.len())
+            .any(|j| j != k && implies(&needs[j], &needs[k]) && (needs[j] != needs[k] || j < k));
+        if dominated {
+            needs.remove(k);
+        } else {
+            k += 1;
+        }
+    }
+}
+
+/// Relaxed reachability with some operators left out: does the goal stay reachable?
+#[derive(Debug, Default, Clone)]
+struct Reachability {
+    reached: Vec<bool>,
+    missing: Vec<u32>,
+    disabled: Vec<bool>,
+    stack: Vec<u32>,
+    /// How many tests ran.
+    tested: u64,
+}
+
+impl Reachability {
+    /// Whether `task`'s goal is relaxed-reachable from `state` without the operators `left_out`.
+    fn goal_reachable_without(
+        &mut self,
+        task: &RelaxedTask,
+        state: &State,
+        left_out: &[u32],
+    ) -> bool {
+        self.tested += 1;
+        let n_ops = task.ops.len();
+        self.reached.clear();
+        self.reached.resize(task.facts, false);
+        self.disabled.clear();
+        self.disabled.resize(n_ops, false);
+        for &o in left_out {
+            self.disabled[o as usize] = true;
+        }
+        self.missing.clear();
+        self.missing
+            .extend((0..n_ops).map(|o| task.pre_of(o).len() as u32));
+        self.stack.clear();
+        task.initial_facts_into(state, &mut self.stack);
+        for &f in &self.stack {
+            self.reached[f as usize] = true;
+        }
+        let goal = task.goal_fact as usize;
+        while let Some(f) = self.stack.pop() {
+            if f as usize == goal {
+                return true;
+            }
+            for &o in task.consumers_of(f as usize) {
+                let o = o as usize;
+                self.missing[o] -= 1;
+                if self.missing[o] == 0 && !self.disabled[o] {
+                    for &a in task.adds_of(o) {
+                        if !self.reached[a as usize] {
+                            self.reached[a as usize] = true;
+                            self.stack.push(a);
+                        }
+                    }
+                }
+            }
+        }
+        self.reached[goal]
+    }
+}
+
+/// The items of a bit set, ascending.
+fn items_of(bits: &[u64]) -> impl Iterator<Item = u32> + '_ {
+    bits.iter().enumerate().flat_map(|(w, &word)| {
+        let mut rest = word;
+        std::iter::from_fn(move || {
+            (rest != 0).then(|| {
+                let b = rest.trailing_zeros();
+                rest &= rest - 1;
+                w as u32 * 64 + b
+            })
+        })
+    })
+}
+
+/// Shortest walk of item `x` from `at` through `locs[k..]` in any order, then to where it
+/// must end, given `sofar`; keeps the least in `best`.
+#[allow(clippy::too_many_arguments)]
+fn shortest_walk(
+    t: &TransportBound<'_>,
+    x: u32,
+    at: u32,
+    locs: &mut [u32],
+    k: usize,
+    sofar: u64,
+    end: Option<End>,
+    best: &mut u64,
+) {
+    if sofar >= *best {
+        return;
+    }
+    if k == locs.len() {
+        *best = (*best).min(sofar + t.finish(x, at, end));
+        return;
+    }
+    for i in k..locs.len() {
+        locs.swap(k, i);
+        let next = locs[k];
+        let step = t.d(at, next);
+        shortest_walk(t, x, next, locs, k + 1, sofar + step, end, best);
+        locs.swap(k, i);
+    }
+}
+
+/// The slots of grounded operator `m`: items it needs at (or puts at) a container, and items
+/// it needs held at the robot's location.
+fn grounded_slots(ground: &GroundTask, c: &Carrying, m: u32, out: &mut Vec<Slot>) {
+    let op = &ground.operators[m as usize];
+    let action = c.op_action[m as usize];
+    let args = op.args();
+    let param = |object: u32| args.iter().position(|&a| a == object).unwrap_or(args.len()) as u32;
+    let key = |object: u32, kind: u32| (action << 10) | (param(object).min(255) << 2) | kind;
+    for &a in op.pre_pos() {
+        match c.atom_role[a as usize] {
+            AtomRole::At { item, loc } => out.push(Slot {
+                key: key(ground.atoms[a as usize].1[0], 0),
+                loc,
+                item,
+                kind: Kind::At,
+            }),
+            AtomRole::Held(item) if c.op_robot_loc[m as usize] != NONE => out.push(Slot {
+                key: key(ground.atoms[a as usize].1[0], 1),
+                loc: c.op_robot_loc[m as usize],
+                item,
+                kind: Kind::Held,
+            }),
+            _ => {}
+        }
+    }
+    for &a in op.add() {
+        if let AtomRole::At { item, loc } = c.atom_role[a as usize] {
+            out.push(Slot {
+                key: key(ground.atoms[a as usize].1[0], 2),
+                loc,
+                item,
+                kind: Kind::At,
+            });
+        }
+    }
+}
+
+/// LM-cut plus the transport bound (module docs).
+pub struct TransportLmCut<'g> {
+    lmcut: LmCut,
+    bound: TransportBound<'g>,
+}
+
+impl<'g> TransportLmCut<'g> {
+    /// On LM-cut's relaxed task `task` (plain or projected) of `ground` with `goal`; the task
+    /// back where `ground` has no carrying structure.
+    pub fn new(
+        task: RelaxedTask,
+        ground: &'g GroundTask,
+        goal: &GoalSpec,
+    ) -> Result<Self, Box<RelaxedTask>> {
+        match TransportBound::new(&task, ground, goal) {
+            Some(bound) => Ok(Self {
+                lmcut: LmCut::new(task),
+                bound,
+            }),
+            None => Err(Box::new(task)),
+        }
+    }
+
+    fn compute(
+        &mut self,
+        state: &State,
+        node: Option<u32>,
+        parent: Option<(u32, u32)>,
+    ) -> Evaluation {
+        let eval = self.lmcut.compute(state, node, parent);
+        let Some(lm) = eval.value else {
+            return eval;
+        };
+        Evaluation {
+            value: Some(self.bound.improve(&self.lmcut, state, node, lm)),
+            preferred: Vec::new(),
+        }
+    }
+}
+
+impl Heuristic for TransportLmCut<'_> {
+    fn evaluate(&mut self, state: &State) -> Evaluation {
+        self.compute(state, None, None)
+    }
+    fn evaluate_node(
+        &mut self,
+        state: &State,
+        node: u32,
+        parent: Option<(u32, u32)>,
+    ) -> Evaluation {
+        self.compute(state, Some(node), parent)
+    }
+    fn admissible(&self) -> bool {
+        true
+    }
+    /// LM-cut's bound from its cuts that miss `op` (the estimate may be above LM-cut's;
+    /// `h - cost` holds for it too).
+    fn successor_bound(&self, op: u32, cost: u64, h: u64) -> u64 {
+        self.lmcut.successor_bound(op, cost, h)
+    }
+}
