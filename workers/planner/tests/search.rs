@@ -386,7 +386,7 @@ proptest! {
     /// of several clauses. The weights come from the walk's first state, so the later states
     /// check that they stay admissible where they no longer fit.
     #[test]
-    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..3, walk in proptest::collection::vec(0usize..64, 1..10)) {
+    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..4, walk in proptest::collection::vec(0usize..64, 1..10)) {
         use foresight_planner::heuristics::opcount::{OperatorCounting, StateEquationLmCut};
         use foresight_planner::heuristics::transport::TransportLmCut;
         use foresight_planner::heuristics::Heuristic;
@@ -396,7 +396,9 @@ proptest! {
             // Clear the last place, hand free.
             1 => problem(n, &placed, &format!("(and (free) (forall (?b - ball) (not (at ?b p{}))))", n - 1)),
             // Some ball at the target, or b0 painted.
-            _ => problem(n, &placed, &format!("(and (free) (or (exists (?b - ball) (at ?b p{})) (painted b0)))", targets[0] % n)),
+            2 => problem(n, &placed, &format!("(and (free) (or (exists (?b - ball) (at ?b p{})) (painted b0)))", targets[0] % n)),
+            // Some ball at the target, painted (a clause per ball, each at the same place).
+            _ => problem(n, &placed, &format!("(and (free) (exists (?b - ball) (and (at ?b p{}) (painted ?b))))", targets[0] % n)),
         };
         let (task, init, goal) = grounded(&ptext);
         let relaxed = RelaxedTask::new(&task, &goal).factored(&task);

@@ -65,6 +65,8 @@ enum AtomRole {
 /// An item that can be carried.
 #[derive(Debug, Clone)]
 struct Item {
+    /// The object it is.
+    object: u32,
     held: u32,
     /// (location, atom) of each container it can be at.
     at: Vec<(u32, u32)>,
@@ -183,6 +185,7 @@ impl Carrying {
                 let item = items.len() as u32;
                 item_of_object.insert(args[0], item);
                 items.push(Item {
+                    object: args[0],
                     held: a as u32,
                     at: Vec::new(),
                     pick_cost: FAR,
@@ -392,12 +395,25 @@ struct Slot {
 const UNCLAIMED: u32 = u32::MAX;
 const ALWAYS: u32 = u32::MAX - 1;
 
-/// Some item of `items` (a bit set) must be at `loc` some time from now.
+/// Some item of `items` (a bit set) must be at `loc` some time from now; for needs of slot
+/// classes, in the conditions `conds` (an item's own atoms the class's operators need).
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct Need {
     loc: u32,
     kind: Kind,
     items: Vec<u64>,
+    conds: Vec<Cond>,
+}
+
+/// A condition on an item (`atom` true, or false where not `positive`) that the operators of
+/// a slot class need, and the place where every operator that brings it about needs the item
+/// (washing a dish at the dishwasher), if there is one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Cond {
+    item: u32,
+    atom: u32,
+    positive: bool,
+    visit: Option<(u32, Kind)>,
 }
 
 #[derive(Clone)]
@@ -417,10 +433,18 @@ pub(crate) struct TransportBound<'g> {
     claim: Vec<u32>,
     /// The goal's final positions (item, location), where the goal is one conjunction.
     ends: Vec<(u32, End)>,
+    /// Where the goal has several clauses: for each container every clause puts an item at,
+    /// the need of some item of theirs there (at the end, so some time).
+    goal_needs: Vec<Need>,
+    /// Whether every clause of the goal asks for a free hand (so whatever is held is put
+    /// down).
+    free_goal: bool,
     words: usize,
     /// Slot classes (operators sharing a parameter slot at one place) that are landmarks at
     /// the first state evaluated: (need, the class's operators); `None` before it.
-    classes: Option<Vec<(Need, Vec<u32>)>>,
+    classes: Vec<(Need, Vec<u32>)>,
+    /// Whether the classes were tested at a first state (those found no landmark there left).
+    classes_tested: bool,
     reach: Reachability,
     // Buffers reused across evaluations.
     needs: Vec<Need>,
@@ -528,7 +552,43 @@ impl<'g> TransportBound<'g> {
             }
         }
         let words = carrying.items.len().div_ceil(64);
-        Some(Self {
+        let mut goal_needs: Vec<Need> = Vec::new();
+        if goal.clauses.len() > 1 {
+            let mut by_loc: FastMap<u32, (usize, Vec<u64>, usize)> = FastMap::default();
+            for (k, (pos, _)) in goal.clauses.iter().enumerate() {
+                for &a in pos {
+                    if let AtomRole::At { item, loc } = carrying.atom_role[a as usize] {
+                        let e = by_loc.entry(loc).or_insert((0, vec![0; words], usize::MAX));
+                        e.1[item as usize / 64] |= 1 << (item % 64);
+                        // Count each clause once.
+                        if e.2 != k {
+                            e.0 += 1;
+                            e.2 = k;
+                        }
+                    }
+                }
+            }
+            let mut locs: Vec<u32> = by_loc
+                .iter()
+                .filter(|(_, e)| e.0 == goal.clauses.len())
+                .map(|(&l, _)| l)
+                .collect();
+            locs.sort_unstable();
+            for loc in locs {
+                goal_needs.push(Need {
+                    loc,
+                    kind: Kind::At,
+                    items: by_loc[&loc].1.clone(),
+                    conds: Vec::new(),
+                });
+            }
+        }
+        let free_goal = !goal.clauses.is_empty()
+            && goal
+                .clauses
+                .iter()
+                .all(|(pos, _)| pos.contains(&carrying.free));
+        let mut bound = Self {
             carrying,
             dist: carrying.dist.clone(),
             pick_cost: carrying.items.iter().map(|i| i.pick_cost).collect(),
@@ -538,12 +598,17 @@ impl<'g> TransportBound<'g> {
             action,
             claim,
             ends,
+            goal_needs,
+            free_goal,
             words,
-            classes: None,
+            classes: Vec::new(),
+            classes_tested: false,
             reach: Reachability::default(),
             needs: Vec::new(),
             pos: Vec::new(),
-        })
+        };
+        bound.classes = bound.all_classes(task, ground);
+        Some(bound)
     }
 
     /// The bound at the costs of `task` (the task it was made for, its operators' costs
@@ -677,6 +742,7 @@ impl<'g> TransportBound<'g> {
                     loc: s.loc,
                     kind: s.kind,
                     items: vec![0; self.words],
+                    conds: Vec::new(),
                 };
                 let mut everywhere = true;
                 for &o in ops {
@@ -707,12 +773,10 @@ impl<'g> TransportBound<'g> {
     /// Adds the needs of the slot classes that are landmarks here: found at the first state
     /// (every class tested), then tested again in each state where they are not met.
     fn class_needs(&mut self, lmcut: &LmCut, state: &State, robot: u32) {
-        let classes = match self.classes.take() {
-            Some(c) => c,
-            None => self.all_classes(),
-        };
+        let classes = std::mem::take(&mut self.classes);
         let mut kept = Vec::with_capacity(classes.len());
-        let first = self.reach.tested == 0;
+        let first = !self.classes_tested;
+        self.classes_tested = true;
         for (need, ops) in classes {
             if self.met(&need, state, robot) {
                 // Met now; later states may need it again, so it stays, untested here.
@@ -733,31 +797,40 @@ impl<'g> TransportBound<'g> {
             }
             kept.push((need, ops));
         }
-        self.classes = Some(kept);
+        self.classes = kept;
     }
 
     /// Every slot class of the operators other than moves, picks and places: the relaxed
     /// operators with a slot of the same parameter at the same place, with the items they
-    /// name there.
-    fn all_classes(&self) -> Vec<(Need, Vec<u32>)> {
-        let mut by_slot: FastMap<(u32, u32), (Need, Vec<u32>)> = FastMap::default();
+    /// name there and the conditions on each item that all of them need.
+    fn all_classes(&self, task: &RelaxedTask, ground: &GroundTask) -> Vec<(Need, Vec<u32>)> {
+        let c = self.carrying;
+        // Per class: the need, its operators, and per item its conditions so far (None
+        // before the first operator naming it).
+        type Entry = (Need, Vec<u32>, FastMap<u32, Vec<(u32, bool)>>);
+        let mut by_slot: FastMap<(u32, u32), Entry> = FastMap::default();
+        let mut member_slots = Vec::new();
         for o in 0..self.action.len() as u32 {
             // Picks and places need an item where they pick or put it: the goal's final
             // positions and the cuts show those, and testing every (item, container) pair
             // of a house would cost hundreds of explorations at the first state.
-            if self.claim[o as usize] != UNCLAIMED {
+            if self.claim[o as usize] != UNCLAIMED || self.slots_of(o).is_empty() {
                 continue;
             }
+            let members: Vec<u32> = match (task.ops[o as usize].original, &task.projection) {
+                (Some(g), _) => vec![g],
+                (None, Some(p)) => p.originals(o as usize).collect(),
+                (None, None) => Vec::new(),
+            };
             for s in self.slots_of(o) {
                 let entry = by_slot.entry((s.key, s.loc)).or_insert_with(|| {
-                    (
-                        Need {
-                            loc: s.loc,
-                            kind: s.kind,
-                            items: vec![0; self.words],
-                        },
-                        Vec::new(),
-                    )
+                    let need = Need {
+                        loc: s.loc,
+                        kind: s.kind,
+                        items: vec![0; self.words],
+                        conds: Vec::new(),
+                    };
+                    (need, Vec::new(), FastMap::default())
                 });
                 entry.0.kind = entry.0.kind.join(s.kind);
                 entry.0.items[s.item as usize / 64] |= 1 << (s.item % 64);
@@ -765,11 +838,77 @@ impl<'g> TransportBound<'g> {
                     entry.1.push(o);
                 }
             }
+            // The conditions each member puts on the item in each of its slots.
+            for &m in &members {
+                member_slots.clear();
+                grounded_slots(ground, c, m, &mut member_slots);
+                let op = &ground.operators[m as usize];
+                for t in &member_slots {
+                    let Some(entry) = by_slot.get_mut(&(t.key, t.loc)) else {
+                        continue;
+                    };
+                    let object = c.items[t.item as usize].object;
+                    let own = |a: &u32| {
+                        ground.atoms[*a as usize].1 == [object]
+                            && c.atom_role[*a as usize] == AtomRole::Other
+                    };
+                    let mine: Vec<(u32, bool)> = op
+                        .pre_pos()
+                        .iter()
+                        .filter(|a| own(a))
+                        .map(|&a| (a, true))
+                        .chain(op.pre_neg().iter().filter(|a| own(a)).map(|&a| (a, false)))
+                        .collect();
+                    entry
+                        .2
+                        .entry(t.item)
+                        .and_modify(|kept| kept.retain(|x| mine.contains(x)))
+                        .or_insert(mine);
+                }
+            }
         }
-        let mut classes: Vec<(Need, Vec<u32>)> = by_slot.into_values().collect();
+        let index = ground.index();
+        let mut classes: Vec<(Need, Vec<u32>)> = by_slot
+            .into_values()
+            .map(|(mut need, ops, conds)| {
+                let mut conds: Vec<(u32, Vec<(u32, bool)>)> = conds.into_iter().collect();
+                conds.sort_unstable();
+                for (item, list) in conds {
+                    for (atom, positive) in list {
+                        // Where every operator bringing the condition about needs the item.
+                        let bringers = if positive {
+                            index.adders.get(atom as usize)
+                        } else {
+                            index.deleters.get(atom as usize)
+                        };
+                        let visit = common_place(ground, c, item, bringers);
+                        need.conds.push(Cond {
+                            item,
+                            atom,
+                            positive,
+                            visit,
+                        });
+                    }
+                }
+                (need, ops)
+            })
+            .collect();
         // Deterministic order whatever the hash map's.
         classes.sort_by(|a, b| (a.0.loc, &a.0.items, &a.1).cmp(&(b.0.loc, &b.0.items, &b.1)));
         classes
+    }
+
+    /// The visits of item `x` that serving `need` takes: the need's place, and where its
+    /// unmet conditions are brought about.
+    fn visits_for(&self, need: &Need, x: u32, state: &State, out: &mut Vec<(u32, Kind)>) {
+        out.push((need.loc, need.kind));
+        for cond in need.conds.iter().filter(|c| c.item == x) {
+            if test(state, cond.atom) != cond.positive {
+                if let Some(v) = cond.visit {
+                    out.push(v);
+                }
+            }
+        }
     }
 
     /// Whether some item of the need is where it needs to be now.
@@ -782,11 +921,17 @@ impl<'g> TransportBound<'g> {
                 .iter()
                 .any(|&(l, a)| l == need.loc && test(state, a));
             let held = robot == need.loc && test(state, item.held);
-            match need.kind {
-                Kind::At => at,
-                Kind::Held => held,
-                Kind::Either => at || held,
-            }
+            let conds = need
+                .conds
+                .iter()
+                .filter(|c| c.item == x)
+                .all(|c| test(state, c.atom) == c.positive);
+            conds
+                && match need.kind {
+                    Kind::At => at,
+                    Kind::Held => held,
+                    Kind::Either => at || held,
+                }
         })
     }
 
@@ -815,6 +960,14 @@ impl<'g> TransportBound<'g> {
                 n_places += 1;
             }
         }
+        // Held somewhere, and the hand must end free: put down somewhere after.
+        if self.free_goal
+            && end.is_none()
+            && n_places == 0
+            && visits.iter().any(|&(_, k)| k == Kind::Held)
+        {
+            n_places = 1;
+        }
         match end {
             Some(End::At(e)) if !places[..n_places].contains(&e) => n_places += 1,
             // The last put-down is somewhere else than `e`: one of the places, or one more.
@@ -839,7 +992,10 @@ impl<'g> TransportBound<'g> {
         } else {
             n_places.max(!visits.is_empty() as usize)
         } as u64;
-        walk + picks * self.pick_cost[x as usize] + n_places as u64 * self.place_cost[x as usize]
+        // Saturating: an item no operator picks (or no drive reaches) costs "far".
+        walk.saturating_add(picks.saturating_mul(self.pick_cost[x as usize]))
+            .saturating_add((n_places as u64).saturating_mul(self.place_cost[x as usize]))
+            .min(FAR)
     }
 
     /// The least drive from `at` to where item `x` must end.
@@ -859,7 +1015,7 @@ impl<'g> TransportBound<'g> {
     }
 
     /// The transport bound and the items whose picks and places it claims.
-    fn bound(&self, robot: u32, claimed: &mut [u64]) -> u64 {
+    fn bound(&self, state: &State, robot: u32, claimed: &mut [u64]) -> u64 {
         let c = self.carrying;
         let n_items = c.items.len();
         // Items the goal puts somewhere they are not.
@@ -890,7 +1046,9 @@ impl<'g> TransportBound<'g> {
                 if uses[x as usize] > 1 {
                     list.push(x);
                 } else {
-                    let cost = self.item_cost(x, &[(need.loc, need.kind)], None);
+                    let mut single = Vec::new();
+                    self.visits_for(need, x, state, &mut single);
+                    let cost = self.item_cost(x, &single, None);
                     if cost < best_single.0 {
                         best_single = (cost, x);
                     }
@@ -959,13 +1117,15 @@ impl<'g> TransportBound<'g> {
         let mut visits: Vec<Vec<(u32, Kind)>> = vec![Vec::new(); n_items];
         let mut best = FAR;
         let problem = Assignment {
+            state,
             active: &active,
             candidates: &candidates,
             involved: &involved,
             end: &end,
         };
         self.assign(&problem, 0, &mut visits, &mut best);
-        if best >= FAR {
+        // Nothing reachable (or no item can be moved): leave it to LM-cut.
+        if best >= FAR || first_leg >= FAR {
             return 0;
         }
         best + first_leg
@@ -983,7 +1143,7 @@ impl<'g> TransportBound<'g> {
         if k == a.active.len() {
             let mut total = 0u64;
             for &x in a.involved {
-                total += self.item_cost(x, &visits[x as usize], (a.end)(x));
+                total = total.saturating_add(self.item_cost(x, &visits[x as usize], (a.end)(x)));
                 if total >= *best {
                     return;
                 }
@@ -993,9 +1153,10 @@ impl<'g> TransportBound<'g> {
         }
         let need = &self.needs[a.active[k]];
         for &x in &a.candidates[a.active[k]] {
-            visits[x as usize].push((need.loc, need.kind));
+            let before = visits[x as usize].len();
+            self.visits_for(need, x, a.state, &mut visits[x as usize]);
             self.assign(a, k + 1, visits, best);
-            visits[x as usize].pop();
+            visits[x as usize].truncate(before);
         }
     }
 
@@ -1013,6 +1174,12 @@ impl<'g> TransportBound<'g> {
         };
         self.collect_needs(lmcut, node, state, robot);
         self.class_needs(lmcut, state, robot);
+        for k in 0..self.goal_needs.len() {
+            let need = &self.goal_needs[k];
+            if !self.met(need, state, robot) && !self.needs.contains(need) {
+                self.needs.push(need.clone());
+            }
+        }
         drop_dominated(&mut self.needs);
         // The bound claims the picks and places of every item a need could take, and the
         // cuts with any of them leave LM-cut's share: needs of many items can cost LM-cut
@@ -1037,7 +1204,7 @@ impl<'g> TransportBound<'g> {
                 continue;
             }
             tried.push(self.needs.len());
-            let transport = self.bound(robot, &mut claimed);
+            let transport = self.bound(state, robot, &mut claimed);
             if transport == 0 {
                 continue;
             }
@@ -1066,10 +1233,36 @@ impl<'g> TransportBound<'g> {
 /// What [`TransportBound::assign`] searches over: the needs in play, each one's candidate
 /// items, every item whose cost counts, and where the goal leaves each item.
 struct Assignment<'a> {
+    state: &'a State,
     active: &'a [usize],
     candidates: &'a [Vec<u32>],
     involved: &'a [u32],
     end: &'a dyn Fn(u32) -> Option<End>,
+}
+
+/// The one place (and how) where every operator of `ops` needs item `x`, if they share one.
+fn common_place(ground: &GroundTask, c: &Carrying, x: u32, ops: &[u32]) -> Option<(u32, Kind)> {
+    let mut common: Option<(u32, Kind)> = None;
+    for &o in ops {
+        let op = &ground.operators[o as usize];
+        let mut here = None;
+        for &a in op.pre_pos() {
+            match c.atom_role[a as usize] {
+                AtomRole::At { item, loc } if item == x => here = Some((loc, Kind::At)),
+                AtomRole::Held(item) if item == x && c.op_robot_loc[o as usize] != NONE => {
+                    here = here.or(Some((c.op_robot_loc[o as usize], Kind::Held)))
+                }
+                _ => {}
+            }
+        }
+        match (common, here) {
+            (_, None) => return None,
+            (None, h) => common = h,
+            (Some(p), Some(h)) if p == h => {}
+            _ => return None,
+        }
+    }
+    common
 }
 
 /// Leaves out the needs that another need at the same place implies (its items a subset,
@@ -1081,6 +1274,8 @@ fn drop_dominated(needs: &mut Vec<Need>) {
             // Put there implies held there, just before.
             && (a.kind == b.kind || b.kind == Kind::Either || (a.kind, b.kind) == (Kind::At, Kind::Held))
             && a.items.iter().zip(&b.items).all(|(x, y)| x & !y == 0)
+            // Conditions make a need stronger: only the same ones, or none, are implied.
+            && (b.conds.is_empty() || a.conds == b.conds)
     };
     let mut k = 0;
     while k < needs.len() {
@@ -1183,14 +1378,23 @@ fn shortest_walk(
         return;
     }
     if k == locs.len() {
-        *best = (*best).min(sofar + t.finish(x, at, end));
+        *best = (*best).min(sofar.saturating_add(t.finish(x, at, end)));
         return;
     }
     for i in k..locs.len() {
         locs.swap(k, i);
         let next = locs[k];
         let step = t.d(at, next);
-        shortest_walk(t, x, next, locs, k + 1, sofar + step, end, best);
+        shortest_walk(
+            t,
+            x,
+            next,
+            locs,
+            k + 1,
+            sofar.saturating_add(step),
+            end,
+            best,
+        );
         locs.swap(k, i);
     }
 }
