@@ -197,12 +197,9 @@ impl Balance<'_> {
             for &p in adds.iter().filter(|&&p| (p as usize) < atoms) {
                 file(&mut self.net, &mut self.touched, p, 1);
             }
-            let grounded = match (task.ops[o].original, &task.projection) {
-                (Some(g), _) => Some(g),
-                (None, Some(projection)) => projection.originals(o).next(),
-                (None, None) => None,
+            let Some(g) = task.originals_of(o).next() else {
+                continue;
             };
-            let Some(g) = grounded else { continue };
             let g = &self.ground.operators[g as usize];
             // Only atoms this relaxed operator still needs count (a projection or a coarser
             // relaxation leaves some out).

@@ -73,14 +73,8 @@ impl StateEquation {
         let mut index_of = vec![u32::MAX; ground.operators.len()];
         let mut counted = Vec::new();
         let mut members = Rows::new();
-        let projection = task.projection.as_deref();
-        for (o, op) in task.ops.iter().enumerate() {
-            let originals: Vec<u32> = match (op.original, projection) {
-                (Some(g), _) => vec![g],
-                (None, Some(p)) => p.originals(o).collect(),
-                (None, None) => Vec::new(),
-            };
-            for g in originals {
+        for o in 0..task.ops.len() {
+            for g in task.originals_of(o) {
                 if index_of[g as usize] == u32::MAX {
                     index_of[g as usize] = counted.len() as u32;
                     counted.push(g);

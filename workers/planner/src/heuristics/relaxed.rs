@@ -75,6 +75,17 @@ impl RelaxedTask {
         self.consumers.get(f)
     }
 
+    /// The grounded operators that operator `o` stands for: its original, or the members of
+    /// its projection; none for the goal's and Q's operators.
+    pub(crate) fn originals_of(&self, o: usize) -> impl Iterator<Item = u32> + '_ {
+        let own = self.ops[o].original;
+        let projected = match (own, &self.projection) {
+            (None, Some(p)) => Some(p.originals(o)),
+            _ => None,
+        };
+        own.into_iter().chain(projected.into_iter().flatten())
+    }
+
     /// Per grounded operator (by index), the operator of this task that stands for it
     /// (itself relaxed, or its projection); `u32::MAX`, or past the end, where none does
     /// (the relaxation left it out as irrelevant).
@@ -89,12 +100,8 @@ impl RelaxedTask {
                 image[g] = o as u32;
             }
         };
-        for (o, op) in self.ops.iter().enumerate() {
-            match (op.original, &self.projection) {
-                (Some(g), _) => file(g, o),
-                (None, Some(p)) => p.originals(o).for_each(|g| file(g, o)),
-                (None, None) => {}
-            }
+        for o in 0..self.ops.len() {
+            self.originals_of(o).for_each(|g| file(g, o));
         }
         image
     }

@@ -433,6 +433,8 @@ pub(crate) struct TransportBound<'g> {
     claim: Vec<u32>,
     /// The goal's final positions (item, location), where the goal is one conjunction.
     ends: Vec<(u32, End)>,
+    /// The same, by item.
+    end_of: Vec<Option<End>>,
     /// Where the goal has several clauses: for each container every clause puts an item at,
     /// the need of some item of theirs there (at the end, so some time).
     goal_needs: Vec<Need>,
@@ -467,11 +469,7 @@ impl<'g> TransportBound<'g> {
         for (o, op) in task.ops.iter().enumerate() {
             slot_start.push(slots.len() as u32);
             members.clear();
-            match (op.original, &task.projection) {
-                (Some(g), _) => members.push(g),
-                (None, Some(p)) => members.extend(p.originals(o)),
-                (None, None) => {}
-            }
+            members.extend(task.originals_of(o));
             if op.cost == 0 || members.is_empty() {
                 continue;
             }
@@ -551,6 +549,10 @@ impl<'g> TransportBound<'g> {
                 }
             }
         }
+        let mut end_of: Vec<Option<End>> = vec![None; carrying.items.len()];
+        for &(x, e) in &ends {
+            end_of[x as usize] = Some(e);
+        }
         let words = carrying.items.len().div_ceil(64);
         let mut goal_needs: Vec<Need> = Vec::new();
         if goal.clauses.len() > 1 {
@@ -597,6 +599,7 @@ impl<'g> TransportBound<'g> {
             slot_start,
             action,
             claim,
+            end_of,
             ends,
             goal_needs,
             free_goal,
@@ -627,12 +630,7 @@ impl<'g> TransportBound<'g> {
         let mut moves_seen = 0;
         let mut seen = vec![false; c.op_role.len()];
         for (o, op) in task.ops.iter().enumerate() {
-            let members: Vec<u32> = match (op.original, &task.projection) {
-                (Some(g), _) => vec![g],
-                (None, Some(p)) => p.originals(o).collect(),
-                (None, None) => Vec::new(),
-            };
-            for m in members {
+            for m in task.originals_of(o) {
                 let m = m as usize;
                 match c.op_role[m] {
                     OpRole::Move => {
@@ -817,11 +815,7 @@ impl<'g> TransportBound<'g> {
             if self.claim[o as usize] != UNCLAIMED || self.slots_of(o).is_empty() {
                 continue;
             }
-            let members: Vec<u32> = match (task.ops[o as usize].original, &task.projection) {
-                (Some(g), _) => vec![g],
-                (None, Some(p)) => p.originals(o as usize).collect(),
-                (None, None) => Vec::new(),
-            };
+            let members: Vec<u32> = task.originals_of(o as usize).collect();
             for s in self.slots_of(o) {
                 let entry = by_slot.entry((s.key, s.loc)).or_insert_with(|| {
                     let need = Need {
@@ -1018,11 +1012,6 @@ impl<'g> TransportBound<'g> {
     fn bound(&self, state: &State, robot: u32, claimed: &mut [u64]) -> u64 {
         let c = self.carrying;
         let n_items = c.items.len();
-        // Items the goal puts somewhere they are not.
-        let mut end_of: Vec<Option<End>> = vec![None; n_items];
-        for &(x, e) in &self.ends {
-            end_of[x as usize] = Some(e);
-        }
         // How many needs (and ends) each item could serve: an item in one need only is
         // interchangeable with the others of that need, so only the cheapest matters.
         let mut uses = vec![0u32; n_items];
@@ -1034,7 +1023,7 @@ impl<'g> TransportBound<'g> {
         for &(x, _) in &self.ends {
             uses[x as usize] += 1;
         }
-        let end = |x: u32| end_of[x as usize];
+        let end = |x: u32| self.end_of[x as usize];
         let mut candidates: Vec<Vec<u32>> = Vec::with_capacity(self.needs.len());
         for need in &self.needs {
             let mut list = Vec::new();
@@ -1296,8 +1285,6 @@ struct Reachability {
     missing: Vec<u32>,
     disabled: Vec<bool>,
     stack: Vec<u32>,
-    /// How many tests ran.
-    tested: u64,
 }
 
 impl Reachability {
@@ -1308,7 +1295,6 @@ impl Reachability {
         state: &State,
         left_out: &[u32],
     ) -> bool {
-        self.tested += 1;
         let n_ops = task.ops.len();
         self.reached.clear();
         self.reached.resize(task.facts, false);
