@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A [planner] switch in labelling: the same sweeps with `[planner] KEY = true` and `false`,
 # REPS interleaved runs each on one worker (default 3), medians. KEY: `prune_objects`
-# (irrelevant-object pruning), `lazy` (lazy evaluation in weighted A* + FF) or `heuristic`
+# (irrelevant-object pruning), `lazy` (lazy evaluation in weighted A* + FF), `closed_form`
+# (home placements planned in closed form, not searched; use SIZES=home) or `heuristic`
 # (`"ff-balanced"` against `"ff"`, weighted A* either way). Sizes (SIZES,
 # default "default large home"): 4 default restaurants (3 tables, 12 items), 1 large one (8
 # tables, 3 copies, 16 extra categories: 19 locations, 54 items; ~6 s a state) and ProcTHOR
@@ -11,14 +12,14 @@
 # Usage: scripts/bench-labelling.sh KEY [REPS]   (STATES=N restaurant states per env, default 6)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-KEY=${1:?usage: scripts/bench-labelling.sh prune_objects|lazy|heuristic [REPS]}
+KEY=${1:?usage: scripts/bench-labelling.sh prune_objects|lazy|closed_form|heuristic [REPS]}
 REPS=${2:-3}
 STATES=${STATES:-6}
 SIZES=${SIZES:-default large home}
 case "$KEY" in
-  prune_objects|lazy) on=true; off=false ;;
+  prune_objects|lazy|closed_form) on=true; off=false ;;
   heuristic) on='"ff-balanced"'; off='"ff"' ;;
-  *) echo "unknown key $KEY: prune_objects, lazy or heuristic" >&2; exit 2 ;;
+  *) echo "unknown key $KEY: prune_objects, lazy, closed_form or heuristic" >&2; exit 2 ;;
 esac
 cargo build --release -q -p foresight-cli -p foresight-labeler
 BIN=$PWD/target/release/foresight

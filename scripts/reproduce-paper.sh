@@ -89,15 +89,18 @@ houses=../shared/data/procthor/houses
 train_files=$(for i in 0 1 2 3 4 5 6 7 8 9; do printf '"%s",' "$PWD/$houses/house_$i.json"; done)
 per_house=$(( half >= 250 ? 25 : (half + 9) / 10 ))    # states per (house, task seed)
 task_seeds=$(( (half + 10 * per_house - 1) / (10 * per_house) ))
-# Home labels plan lazily: half the labelling time at a 0.5% higher mean label. The
-# evaluations plan eagerly (lazy plans cost 1.4% more there; docs/BENCHMARKS.md).
+# Home labels are closed-form: every home task places one object, and its optimal plan is
+# built and checked without a search (`closed_form`, ~20x faster than lazy weighted A*,
+# labels 1.3% lower; docs/BENCHMARKS.md). A task that is not closed-form would plan
+# lazily: half the time of eager search at a 0.5% higher label. The evaluations plan eagerly
+# (lazy plans cost 1.4% more there).
 for kind in home home-seq; do
   extra=(); [ $kind = home-seq ] && extra=('[states]' 'sequence_tasks = 40')
   sweep $kind "sweep_id = \"paper-$kind\"" 'domain = "home"' 'seed = 2024' \
     "states_per_env = $per_house" "states_per_job = $per_house" 'shard_records = 500' \
     '[procthor]' "files = [${train_files%,}]" "task_seeds = $task_seeds" \
     "task_seed = $([ $kind = home ] && echo 0 || echo 1000)" "${planner[@]}" \
-    'lazy = true' \
+    'lazy = true' 'closed_form = true' \
     "${extra[@]}"
 done
 phase "data"

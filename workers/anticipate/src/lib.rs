@@ -11,10 +11,12 @@
 pub mod anticipatory;
 pub mod estimate;
 pub mod evaluate;
+pub mod placements;
 pub mod planning;
 pub mod prepare;
 
 pub use anticipatory::{AnticipatorySettings, Decision};
-pub use estimate::{CostEstimator, Learned, Oracle, Placements};
+pub use estimate::{CostEstimator, Learned, Oracle};
+pub use placements::Placements;
 pub use planning::{Plan, PlanError, Planning};
 pub use prepare::{Preparation, PrepareSettings};

@@ -95,6 +95,63 @@ fn closed_form_placements_are_the_optimal_plan_costs() {
     );
 }
 
+/// The closed-form plans: for every task from every state (robot anywhere, targets full
+/// or not), operators of the grounded task that apply one after another, reach the goal,
+/// and cost what [`Placements::cost`] says, which is the optimum.
+#[test]
+fn closed_form_plans_are_real_plans_of_the_optimal_cost() {
+    use foresight_planner::world::EnvPlanner;
+    let (mut steps, mut full) = (0, 0);
+    for seed in 0..2u64 {
+        let env = home::generate(seed + 20, home::HomeSettings { rooms: Some(2) }).unwrap();
+        let placements = Placements::new(&env);
+        let mut planner = EnvPlanner::new(&env).unwrap();
+        let mut opt = optimal(env.clone());
+        for k in 0..4u64 {
+            let s = state(&env, seed * 10 + k, k % 2 == 1);
+            let at = placements.objects_at(&s);
+            let bits = planner.search_state(&env, &s);
+            for i in 0..env.tasks.tasks.len() {
+                let goal = planner.goal(&env, &env.tasks.tasks[i].task.goal).unwrap();
+                let (cost, plan) = placements
+                    .grounded_plan(&env, &mut planner, &s, &at, &bits, i)
+                    .unwrap_or_else(|| panic!("env {seed} state {k} task {i}: no plan"));
+                assert_eq!(Some(cost), placements.cost(&s, &at, i));
+                let mut end = planner.apply(&bits, &plan);
+                planner.task.fit(&mut end);
+                let holds = |a: u32| foresight_planner::ground::test(&end, a);
+                assert!(
+                    goal.clauses
+                        .iter()
+                        .any(|(pos, neg)| pos.iter().all(|&a| holds(a))
+                            && !neg.iter().any(|&a| holds(a))),
+                    "env {seed} state {k} task {i}: the plan misses the goal"
+                );
+                let total: u64 = plan
+                    .iter()
+                    .map(|&o| planner.task.operators[o as usize].cost)
+                    .sum();
+                assert_eq!(total, cost);
+                assert_eq!(
+                    cost,
+                    opt.task_cost(&s, i).unwrap(),
+                    "env {seed} state {k} task {i}"
+                );
+                steps += plan.len();
+                let target = target_of(&env, i);
+                full += usize::from(
+                    cost > 0
+                        && at[target].len() >= env.containers[target].capacity.unwrap() as usize,
+                );
+            }
+        }
+    }
+    assert!(
+        steps > 500 && full > 3,
+        "{steps} steps, {full} plans at full targets"
+    );
+}
+
 #[test]
 fn restaurants_are_planned_not_closed_form() {
     let env = foresight_world::restaurant::generate(

@@ -101,6 +101,13 @@ pub struct PlannerSettings {
     /// older configurations keep their hash.
     #[serde(default, skip_serializing_if = "is_false")]
     pub lazy: bool,
+    /// Home tasks that place one object (hand free) planned in closed form instead of
+    /// searched: the optimal plan (`foresight_anticipate::Placements`), checked operator by
+    /// operator, at a fraction of a search's time (docs/BENCHMARKS.md). The other tasks are
+    /// searched as configured. Default off; written only when on, so older configurations
+    /// keep their hash (and a resumed sweep its labels).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub closed_form: bool,
 }
 
 fn is_false(v: &bool) -> bool {
@@ -137,6 +144,7 @@ impl Default for PlannerSettings {
             max_expansions: None,
             prune_objects: default_prune(),
             lazy: false,
+            closed_form: false,
         }
     }
 }

@@ -2,12 +2,12 @@
 use crate::job::{EnvSpec, Job, JobFailure, JobResult, PlannerSettings, StatePolicy, StateSpec};
 use foresight_anticipate::evaluate;
 use foresight_anticipate::prepare::{prepare, PrepareSettings};
-use foresight_anticipate::{Learned, Planning};
+use foresight_anticipate::{Learned, Placements, Planning};
 use foresight_gnn::Estimator;
 use foresight_planner::ground::GoalSpec;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{
-    optimal_portfolio, satisficing, Outcome, SearchConfig, SearchKind,
+    optimal_portfolio, satisficing, Outcome, SearchConfig, SearchKind, SearchStats,
 };
 use foresight_planner::world::EnvPlanner;
 use foresight_schema::{
@@ -105,6 +105,8 @@ struct Prepared {
     probabilities: Vec<f64>,
     /// The environment as preparation plans in it (made on the first job that prepares).
     preparing: Option<Planning>,
+    /// The closed-form placements of a home (`None` elsewhere).
+    placements: Option<Placements>,
 }
 
 impl Prepared {
@@ -134,12 +136,39 @@ impl Prepared {
             .collect();
         Ok(Self {
             spec: spec.clone(),
-            env,
             planner,
             goals,
             probabilities,
             preparing: None,
+            placements: (env.domain == Domain::Home).then(|| Placements::new(&env)),
+            env,
         })
+    }
+
+    /// Plans task `index` from `bits`: in closed form when `closed` (the world state `bits`
+    /// stands for, and its objects by container) is given and the task is a home placement
+    /// from it, else by search under `config` (the optimal portfolio when `portfolio`).
+    fn plan(
+        &mut self,
+        closed: Option<(&State, &[Vec<usize>])>,
+        bits: &foresight_planner::ground::State,
+        index: usize,
+        config: &SearchConfig,
+        portfolio: bool,
+    ) -> (Outcome, SearchStats) {
+        if let (Some((state, at)), Some(placements)) = (closed, &self.placements) {
+            let grounded =
+                placements.grounded_plan(&self.env, &mut self.planner, state, at, bits, index);
+            if let Some((cost, plan)) = grounded {
+                return (Outcome::Solved { plan, cost }, SearchStats::default());
+            }
+        }
+        let goal = &self.goals[index];
+        if portfolio {
+            optimal_portfolio(&self.planner.task, bits, goal, config)
+        } else {
+            satisficing(&self.planner.task, bits, goal, config)
+        }
     }
 
     /// The environment set up as evaluation plans preparations (weighted A* + FF, the
@@ -284,14 +313,17 @@ fn after_myopic_tasks(
     use rand::Rng;
     let mut rng = foresight_world::rng::derived_rng(spec.seed, &["sequence"]);
     let tasks = rng.random_range(0..=job.sequence_tasks);
+    let closed_form = job.planner.closed_form && p.placements.is_some();
     let mut bits = p.planner.search_state(&p.env, state);
     for _ in 0..tasks {
         let task = foresight_anticipate::evaluate::draw_task(&p.probabilities, rng.random());
-        let (outcome, _) = if portfolio {
-            optimal_portfolio(&p.planner.task, &bits, &p.goals[task], config)
-        } else {
-            satisficing(&p.planner.task, &bits, &p.goals[task], config)
-        };
+        let known = closed_form.then(|| {
+            let s = p.planner.decode(&p.env, &bits);
+            let at = p.placements.as_ref().map(|pl| pl.objects_at(&s));
+            (s, at.unwrap_or_default())
+        });
+        let closed = known.as_ref().map(|(s, at)| (s, at.as_slice()));
+        let (outcome, _) = p.plan(closed, &bits, task, config, portfolio);
         let id = p.env.tasks.tasks[task].task.id.clone();
         match outcome {
             Outcome::Solved { plan, .. } => {
@@ -356,14 +388,15 @@ fn label_state(
             .map_err(|r| failure(None, r))?;
     }
     let init = p.planner.search_state(&p.env, &state);
+    let at = match (&p.placements, job.planner.closed_form) {
+        (Some(placements), true) => Some(placements.objects_at(&state)),
+        _ => None,
+    };
     let mut tasks = Vec::with_capacity(p.goals.len());
-    for (i, goal) in p.goals.iter().enumerate() {
+    for i in 0..p.goals.len() {
+        let closed = at.as_ref().map(|at| (&state, at.as_slice()));
+        let (outcome, stats) = p.plan(closed, &init, i, &config, portfolio);
         let task_id = &p.env.tasks.tasks[i].task.id;
-        let (outcome, stats) = if portfolio {
-            optimal_portfolio(&p.planner.task, &init, goal, &config)
-        } else {
-            satisficing(&p.planner.task, &init, goal, &config)
-        };
         match outcome {
             Outcome::Solved { plan, cost } => tasks.push(TaskLabel {
                 task_id: task_id.clone(),
@@ -467,6 +500,78 @@ mod tests {
             assert!(rec.label > 0.0);
             assert!(rec.tasks.iter().all(|t| t.cost == 0 || !t.plan.is_empty()));
         }
+    }
+
+    /// A home job of `states` sequence states (each after up to 6 myopic tasks).
+    fn home_job(states: u32, planner: PlannerSettings) -> Job {
+        let mut j = job(
+            EnvSpec::Home {
+                seed: 5,
+                rooms: Some(3),
+            },
+            states,
+        );
+        j.domain = Domain::Home;
+        j.sequence_tasks = 6;
+        j.planner = planner;
+        j
+    }
+
+    #[test]
+    fn closed_form_home_labels_are_the_optimal_ones() {
+        let optimal = PlannerSettings {
+            search: "astar".into(),
+            heuristic: "auto".into(),
+            ..PlannerSettings::default()
+        };
+        let closed = PlannerSettings {
+            closed_form: true,
+            ..PlannerSettings::default()
+        };
+        let searched = Labeler::new().run(&home_job(3, optimal));
+        let formed = Labeler::new().run(&home_job(3, closed));
+        let weighted = Labeler::new().run(&home_job(3, PlannerSettings::default()));
+        for r in [&searched, &formed, &weighted] {
+            assert!(r.failures.is_empty(), "{:?}", r.failures);
+            assert_eq!(r.records.len(), 3);
+        }
+        let mut placed = 0;
+        for ((a, b), c) in searched
+            .records
+            .iter()
+            .zip(&formed.records)
+            .zip(&weighted.records)
+        {
+            // The same sequence states (optimal myopic plans either way), the same costs.
+            assert_eq!(a.state, b.state);
+            let costs = |r: &Record| r.tasks.iter().map(|t| t.cost).collect::<Vec<_>>();
+            assert_eq!(costs(a), costs(b));
+            assert_eq!(a.label, b.label);
+            // No search ran for a closed-form label; its plan is a plan of that cost.
+            for t in &b.tasks {
+                assert_eq!((t.expanded, t.generated), (0, 0), "{}", t.task_id);
+                assert_eq!(t.plan.is_empty(), t.cost == 0, "{}", t.task_id);
+                placed += usize::from(t.cost > 0);
+            }
+            // Weighted A* labels, from its own sequence states, are never below the optimum
+            // from those states; here the closed form is checked against itself on them.
+            let spec = EnvSpec::Home {
+                seed: 5,
+                rooms: Some(3),
+            };
+            let mut p = Prepared::new(&spec, Domain::Home).unwrap();
+            let bits = p.planner.search_state(&p.env, &c.state);
+            let at = p.placements.as_ref().unwrap().objects_at(&c.state);
+            for (i, t) in c.tasks.iter().enumerate() {
+                let config = search_config(&PlannerSettings::default()).0;
+                let (outcome, _) = p.plan(Some((&c.state, &at)), &bits, i, &config, false);
+                let Outcome::Solved { cost, .. } = outcome else {
+                    panic!("{outcome:?}")
+                };
+                assert!(cost <= t.cost, "{}: {cost} > {}", t.task_id, t.cost);
+            }
+        }
+        assert!(placed > 20, "{placed} placements");
     }
 
     #[test]

@@ -19,6 +19,9 @@ pub enum PlanningError {
     Ground(#[from] GroundError),
 }
 
+/// Operators by schema and first two arguments (`u32::MAX` for a missing one).
+type OperatorsByHead = HashMap<(std::sync::Arc<str>, [u32; 2]), Vec<u32>>;
+
 /// One environment's grounded task, reused for every state and goal in it.
 pub struct EnvPlanner {
     /// The domain.
@@ -27,6 +30,9 @@ pub struct EnvPlanner {
     pub task: GroundTask,
     names: Names,
     object_index: HashMap<String, u32>,
+    /// Operators by schema and first two arguments, built on first use
+    /// ([`EnvPlanner::applicable_operator`]).
+    by_head: std::sync::OnceLock<OperatorsByHead>,
 }
 
 impl EnvPlanner {
@@ -46,6 +52,7 @@ impl EnvPlanner {
             task,
             names: names_of(env),
             object_index,
+            by_head: std::sync::OnceLock::new(),
         })
     }
 
@@ -170,6 +177,35 @@ impl EnvPlanner {
             }
         }
         s
+    }
+
+    /// The operator of schema `action` whose first arguments are `args` (one or two object
+    /// indices) that applies in `bits`, if any: a plan made outside the search (a home
+    /// placement in closed form) turned into the task's operators, e.g. the one `pick` of
+    /// an item at a container whose load counters match.
+    pub fn applicable_operator(&self, bits: &[u64], action: &str, args: &[u32]) -> Option<u32> {
+        let head =
+            |a: &[u32]| [a.first().copied(), a.get(1).copied()].map(|x| x.unwrap_or(u32::MAX));
+        let by_head = self.by_head.get_or_init(|| {
+            let mut map = OperatorsByHead::new();
+            for (i, op) in self.task.operators.iter().enumerate() {
+                map.entry((op.action.clone(), head(op.args())))
+                    .or_default()
+                    .push(i as u32);
+            }
+            map
+        });
+        let holds = |a: crate::ground::AtomId| {
+            (a as usize) < bits.len() * 64 && crate::ground::test(bits, a)
+        };
+        by_head
+            .get(&(std::sync::Arc::from(action), head(args)))?
+            .iter()
+            .copied()
+            .find(|&o| {
+                let op = &self.task.operators[o as usize];
+                op.pre_pos().iter().all(|&a| holds(a)) && !op.pre_neg().iter().any(|&a| holds(a))
+            })
     }
 
     /// Plans `goal` from `state`.

@@ -1,0 +1,294 @@
+//! A home's single-placement tasks ("object at container, hand free") solved in closed form:
+//! their optimal cost (what the oracle sums, 5,000 annealing proposals × up to 200 tasks) and
+//! the plan that achieves it as grounded operators (what the labeller records instead of
+//! searching).
+use foresight_planner::world::EnvPlanner;
+use foresight_schema::{Atom, Domain, Environment, Goal, ObjectLocation, State};
+
+/// Cost of a pick and a place in the home domain (`home.pddl`: 100 each).
+const PICK_AND_PLACE: u64 = 200;
+
+/// The optimal cost of a home task "object `o` at container `c`, hand free" from a state
+/// with the hand free, in closed form. 0 if `o` is there. With room at `c`: the move to
+/// `o`'s container, a pick, the move to `c` and a place, moves along the metric closure of
+/// the move costs (every plan moves to `o`, picks it, reaches `c` and places it; more picks
+/// and places only add cost). With `c` full, the cheaper of the two plans that free a
+/// place by moving one object `x` off `c`: `x` to another container first, then `o`
+/// (two picks and places), or `o` set down on the way, `x` moved off, `o` fetched (three),
+/// each over every choice of `x` and of where things are set down. A plan could also free
+/// a place elsewhere for `x` first (four or more picks and places); the full-target cost
+/// is then an upper bound. It equalled A* + LM-cut's optimum on every full target tried:
+/// generated homes in `tests/oracle.rs`, and 144 costs in ProcTHOR houses 10–12
+/// (docs/RESULTS.md). An object in hand is planned.
+pub struct Placements {
+    /// The environment these are for.
+    pub env_id: String,
+    /// Per task of the distribution, (object, container) when the task is one placement.
+    tasks: Vec<Option<(usize, usize)>>,
+    /// Each container's capacity.
+    capacity: Vec<Option<u32>>,
+    /// Each object's allowed containers.
+    allowed: Vec<Vec<usize>>,
+    /// Metric closure of the move costs, row-major over `Location::matrix_index`.
+    distance: Vec<u64>,
+    /// Per (from, to): the first location after `from` on a cheapest route to `to` (the
+    /// closure's moves made real).
+    next_hop: Vec<usize>,
+    size: usize,
+}
+
+/// The shape of a cheapest plan for one placement (see [`Placements`]); container indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Route {
+    /// The object is there already.
+    There,
+    /// Fetch it and put it there.
+    Direct,
+    /// Move `x` off the full target to `k` first.
+    OtherFirst { x: usize, k: usize },
+    /// Set the object down at `s`, move `x` off the full target to `k`, fetch the object.
+    ObjectFirst { s: usize, x: usize, k: usize },
+}
+
+/// One step of a closed-form plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    /// Move between two locations (`Location::matrix_index`: 0 the start pose, container
+    /// `i` at `i + 1`), a direct move of the domain.
+    Move(usize, usize),
+    /// Pick object (index) from container (index).
+    Pick(usize, usize),
+    /// Place object (index) at container (index).
+    Place(usize, usize),
+}
+
+impl Placements {
+    /// The closed-form placements of `env`: none outside homes.
+    pub fn new(env: &Environment) -> Placements {
+        let tasks = env
+            .tasks
+            .tasks
+            .iter()
+            .map(|t| match (&env.domain, &t.task.goal) {
+                (Domain::Home, Goal::And(parts)) => match parts.as_slice() {
+                    [Goal::Atom(Atom::At { object, container }), Goal::Atom(Atom::HandFree)] => {
+                        Some((env.object_index(object)?, env.container_index(container)?))
+                    }
+                    _ => None,
+                },
+                _ => None,
+            })
+            .collect();
+        let size = env.move_costs.size;
+        let mut distance: Vec<u64> = env.move_costs.costs.iter().map(|&c| c as u64).collect();
+        let mut next_hop: Vec<usize> = (0..size * size).map(|ij| ij % size).collect();
+        // Floyd–Warshall: a move between two locations costs at most any route through others.
+        for k in 0..size {
+            for i in 0..size {
+                let ik = distance[i * size + k];
+                for j in 0..size {
+                    let via = ik + distance[k * size + j];
+                    if via < distance[i * size + j] {
+                        distance[i * size + j] = via;
+                        next_hop[i * size + j] = next_hop[i * size + k];
+                    }
+                }
+            }
+        }
+        Placements {
+            env_id: env.id.clone(),
+            tasks,
+            capacity: env.containers.iter().map(|c| c.capacity).collect(),
+            allowed: env
+                .objects
+                .iter()
+                .map(|o| o.allowed_containers.clone())
+                .collect(),
+            distance,
+            next_hop,
+            size,
+        }
+    }
+
+    /// Whether task `index` is a single placement (closed-form from a state with the hand
+    /// free).
+    pub fn is_placement(&self, index: usize) -> bool {
+        self.tasks.get(index).is_some_and(Option::is_some)
+    }
+
+    /// The objects at each container of `state` (what [`Placements::cost`] needs besides it).
+    pub fn objects_at(&self, state: &State) -> Vec<Vec<usize>> {
+        let mut at = vec![Vec::new(); self.capacity.len()];
+        for (i, o) in state.objects.iter().enumerate() {
+            if let ObjectLocation::In(c) = o.location {
+                at[c].push(i);
+            }
+        }
+        at
+    }
+
+    fn between(&self, a: usize, b: usize) -> u64 {
+        self.distance[a * self.size + b]
+    }
+
+    /// The optimal cost of task `index` from `state` (`at`: [`Placements::objects_at`]),
+    /// when closed-form.
+    pub fn cost(&self, state: &State, at: &[Vec<usize>], index: usize) -> Option<u64> {
+        self.best(state, at, index).map(|(cost, _)| cost)
+    }
+
+    /// The cheapest route for task `index` and its cost.
+    fn best(&self, state: &State, at: &[Vec<usize>], index: usize) -> Option<(u64, Route)> {
+        let (o, c) = self.tasks.get(index).copied().flatten()?;
+        if state.holding.is_some() {
+            return None;
+        }
+        let ObjectLocation::In(from) = state.objects[o].location else {
+            return None;
+        };
+        if from == c {
+            return Some((0, Route::There));
+        }
+        // Matrix indices: 0 is the start pose, container i is i + 1.
+        let r = state.robot.matrix_index();
+        let (f, t) = (from + 1, c + 1);
+        // Room for `extra` + 1 more objects at container k.
+        let room = |k: usize, extra: usize| {
+            self.capacity[k].is_none_or(|cap| at[k].len() + extra < cap as usize)
+        };
+        if room(c, 0) {
+            let cost = self.between(r, f) + self.between(f, t) + PICK_AND_PLACE;
+            return Some((cost, Route::Direct));
+        }
+        // x off c to k, then o: r → c → k → from → c.
+        let mut other_first: Option<(u64, Route)> = None;
+        for &x in &at[c] {
+            for &k in &self.allowed[x] {
+                if k != c && room(k, 0) {
+                    let moves = self.between(t, k + 1) + self.between(k + 1, f);
+                    if other_first.is_none_or(|(best, _)| moves < best) {
+                        other_first = Some((moves, Route::OtherFirst { x, k }));
+                    }
+                }
+            }
+        }
+        let other_first = other_first.and_then(|(moves, route)| {
+            let fixed = self.between(r, t) + self.between(f, t) + 2 * PICK_AND_PLACE;
+            Some((moves.checked_add(fixed)?, route))
+        });
+        // o set down at s, x off c to k, o fetched: r → from → s → c → k → s → c.
+        let mut object_first: Option<(u64, Route)> = None;
+        for &s in &self.allowed[o] {
+            if s == c || s == from || !room(s, 0) {
+                continue;
+            }
+            let (sm, around) = (s + 1, self.between(f, s + 1) + 2 * self.between(s + 1, t));
+            for &x in &at[c] {
+                for &k in &self.allowed[x] {
+                    // `from` has room once o left it; s needs room for both.
+                    let fits =
+                        k != c && (k == from || if k == s { room(s, 1) } else { room(k, 0) });
+                    if fits {
+                        let moves = around + self.between(t, k + 1) + self.between(k + 1, sm);
+                        if object_first.is_none_or(|(best, _)| moves < best) {
+                            object_first = Some((moves, Route::ObjectFirst { s, x, k }));
+                        }
+                    }
+                }
+            }
+        }
+        let object_first = object_first.and_then(|(moves, route)| {
+            let fixed = self.between(r, f) + 3 * PICK_AND_PLACE;
+            Some((moves.checked_add(fixed)?, route))
+        });
+        match (other_first, object_first) {
+            // Ties go to the plan with fewer picks and places.
+            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The moves of a cheapest route between locations `a` and `b` (matrix indices),
+    /// appended to `out`.
+    fn route(&self, a: usize, b: usize, out: &mut Vec<Step>) {
+        let mut here = a;
+        while here != b {
+            let next = self.next_hop[here * self.size + b];
+            out.push(Step::Move(here, next));
+            here = next;
+        }
+    }
+
+    /// A plan of [`Placements::cost`]'s cost for task `index` from `state`, when
+    /// closed-form: its cost and steps.
+    pub fn plan(&self, state: &State, at: &[Vec<usize>], index: usize) -> Option<(u64, Vec<Step>)> {
+        let (cost, route) = self.best(state, at, index)?;
+        let (o, c) = self.tasks[index].expect("a placement: best found a route");
+        let ObjectLocation::In(from) = state.objects[o].location else {
+            unreachable!("best found a route for an object in a container")
+        };
+        let mut steps = Vec::new();
+        let mut here = state.robot.matrix_index();
+        let mut go = |to: usize, steps: &mut Vec<Step>| {
+            self.route(here, to + 1, steps);
+            here = to + 1;
+        };
+        let mut carry = |item: usize, a: usize, b: usize, steps: &mut Vec<Step>| {
+            go(a, steps);
+            steps.push(Step::Pick(item, a));
+            go(b, steps);
+            steps.push(Step::Place(item, b));
+        };
+        match route {
+            Route::There => {}
+            Route::Direct => carry(o, from, c, &mut steps),
+            Route::OtherFirst { x, k } => {
+                carry(x, c, k, &mut steps);
+                carry(o, from, c, &mut steps);
+            }
+            Route::ObjectFirst { s, x, k } => {
+                carry(o, from, s, &mut steps);
+                carry(x, c, k, &mut steps);
+                carry(o, s, c, &mut steps);
+            }
+        }
+        Some((cost, steps))
+    }
+
+    /// Task `index`'s closed-form plan from `state` (grounded as `bits` by `planner`) as
+    /// the planner's operators, checked step by step against their preconditions; with its
+    /// cost, which the operators' costs add up to. `None` where the task is not closed-form
+    /// here, or (a defect this guards against) a step does not apply or the costs differ.
+    pub fn grounded_plan(
+        &self,
+        env: &Environment,
+        planner: &mut EnvPlanner,
+        state: &State,
+        at: &[Vec<usize>],
+        bits: &[u64],
+        index: usize,
+    ) -> Option<(u64, Vec<u32>)> {
+        let (cost, steps) = self.plan(state, at, index)?;
+        let location = |m: usize| match m {
+            0 => "start",
+            i => env.containers[i - 1].id.as_str(),
+        };
+        let mut now = bits.to_vec();
+        planner.task.fit(&mut now);
+        let mut operators = Vec::with_capacity(steps.len());
+        let mut total = 0;
+        for step in steps {
+            let (action, ids) = match step {
+                Step::Move(a, b) => ("move", [location(a), location(b)]),
+                Step::Pick(i, c) => ("pick", [env.objects[i].id.as_str(), location(c + 1)]),
+                Step::Place(i, c) => ("place", [env.objects[i].id.as_str(), location(c + 1)]),
+            };
+            let args = [planner.object_of(ids[0])?, planner.object_of(ids[1])?];
+            let op = planner.applicable_operator(&now, action, &args)?;
+            total += planner.task.operators[op as usize].cost;
+            now = planner.apply(&now, &[op]);
+            operators.push(op);
+        }
+        (total == cost).then_some((cost, operators))
+    }
+}
