@@ -4,7 +4,8 @@
 #   scripts/reproduce-paper.sh            # full scale (see docs/RESULTS.md for the time it takes)
 #   ENVS=20 STATES=1000 scripts/reproduce-paper.sh   # a quick, smaller run
 # Env: PROFILE (cargo profile, default release), OUT (default runs/paper), RESULTS (the file
-# written, default docs/RESULTS.md),
+# written, default docs/RESULTS.md), DOMAINS (default "restaurant home": the domains run,
+# each independently of the other),
 # ENVS (evaluation environments, default 500), STATES (labelled states per domain,
 # default 10000), EPOCHS (20), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
 # ORACLE_ENVS (environments for the oracle row, default 10: it plans every task of the
@@ -30,6 +31,11 @@
 # the learned prep-myopic): the oracle costs home tasks in closed form, so that is cheap.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+domains=${DOMAINS:-restaurant home}
+for d in $domains; do
+  case $d in restaurant|home) ;; *) echo "DOMAINS: unknown domain $d (restaurant, home)" >&2; exit 2 ;; esac
+done
+runs() { [[ " $domains " == *" $1 "* ]]; }
 envs=${ENVS:-500}
 states=${STATES:-10000}
 epochs=${EPOCHS:-20}
@@ -76,10 +82,10 @@ planner=('[planner]' 'search = "wastar"' 'heuristic = "ff"' 'weight = 2.0' 'time
 # random states alone misjudges them (docs/RESULTS.md).
 half=$(( (states + 1) / 2 ))
 layouts="layouts = \"$PWD/../shared/data/restaurant/layouts.json\""
-sweep restaurant 'sweep_id = "paper-restaurant"' 'domain = "restaurant"' 'seed = 2024' \
+runs restaurant && sweep restaurant 'sweep_id = "paper-restaurant"' 'domain = "restaurant"' 'seed = 2024' \
   "envs = $(( (half + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
   'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}"
-sweep restaurant-seq 'sweep_id = "paper-restaurant-seq"' 'domain = "restaurant"' 'seed = 2025' \
+runs restaurant && sweep restaurant-seq 'sweep_id = "paper-restaurant-seq"' 'domain = "restaurant"' 'seed = 2025' \
   "envs = $(( (half + 19) / 20 ))" 'states_per_env = 20' 'states_per_job = 10' \
   'shard_records = 500' '[restaurant]' "$layouts" "${planner[@]}" '[states]' 'sequence_tasks = 40' \
   "$([ $consume = 1 ] && echo 'consume_served = true')"
@@ -95,6 +101,7 @@ task_seeds=$(( (half + 10 * per_house - 1) / (10 * per_house) ))
 # lazily: half the time of eager search at a 0.5% higher label. The evaluations plan eagerly
 # (lazy plans cost 1.4% more there).
 for kind in home home-seq; do
+  runs home || break
   extra=(); [ $kind = home-seq ] && extra=('[states]' 'sequence_tasks = 40')
   sweep $kind "sweep_id = \"paper-$kind\"" 'domain = "home"' 'seed = 2024' \
     "states_per_env = $per_house" "states_per_job = $per_house" 'shard_records = 500' \
@@ -110,7 +117,7 @@ for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-tes
 # Two training seeds per domain, the one with the lower held-out error kept: training
 # sometimes settles on a plateau (seed 0 on the 10,000 mixed restaurant states: 14.4% held-out
 # error; seed 1: 4.75%, docs/BENCHMARKS.md).
-for domain in restaurant home; do
+for domain in $domains; do
   [ -f "$out/$domain-model/model.json" ] && continue
   for seed in 0 1; do
     [ -f "$out/$domain-model-s$seed/model.json" ] || "$bin/foresight-train" \
@@ -124,7 +131,7 @@ phase "training"
 
 src_restaurant=(--layouts ../shared/data/restaurant/layouts.json)
 src_home=(--procthor "$out/procthor-test")
-for domain in restaurant home; do
+for domain in $domains; do
   src="src_$domain[@]"
   protocol="authors_$domain[@]"
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$envs" \
@@ -148,14 +155,14 @@ elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=${PREP_ROBOT_TO_TARGET:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=${PREP_ROBOT_TO_TARGET:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"
   echo "|---|---|"
   awk '{ s = $NF; $NF = ""; sub(/ $/, ""); printf "| %s | %d s (%.2f h) |\n", $0, s, s / 3600 }' "$out/phases.txt"
   echo
-  for domain in restaurant home; do
+  for domain in $domains; do
     sed 's/^# /## /' "$out/$domain-eval/summary.md"
     echo
     sed 's/^# /### Oracle: /' "$out/$domain-oracle/summary.md"

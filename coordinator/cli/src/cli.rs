@@ -224,6 +224,11 @@ pub struct EvalArgs {
     /// measured runs (docs/BENCHMARKS.md).
     #[arg(long)]
     pub full_relaxation: bool,
+    /// Search the goals that only place objects. By default homes plan them in closed
+    /// form: a task's optimal plan, and an anticipatory candidate's objects carried once
+    /// each in the cheapest order (docs/BENCHMARKS.md).
+    #[arg(long)]
+    pub searched_placements: bool,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,

@@ -98,6 +98,8 @@ pub fn eval(a: EvalArgs) -> Outcome {
             foresight_anticipate::evaluate::default_goal_balancing(domain),
             |h| h == crate::cli::EvalHeuristicArg::FfBalanced,
         ),
+        closed_form: !a.searched_placements
+            && foresight_anticipate::evaluate::default_closed_form(domain),
         relaxation_ignores: if a.full_relaxation {
             Vec::new()
         } else {

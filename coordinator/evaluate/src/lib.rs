@@ -89,6 +89,9 @@ pub struct EvalOptions {
     /// Predicates FF's relaxation leaves out in every plan
     /// ([`foresight_anticipate::evaluate::default_relaxation_ignores`]).
     pub relaxation_ignores: Vec<String>,
+    /// Home placements in closed form
+    /// ([`foresight_anticipate::evaluate::default_closed_form`]).
+    pub closed_form: bool,
     /// Draw a progress bar.
     pub progress: bool,
 }
@@ -231,6 +234,7 @@ pub fn run(o: &EvalOptions) -> Result<summary::Summary, EvalError> {
                     lazy: o.lazy,
                     balanced_ff: o.balanced_ff,
                     relaxation_ignores: o.relaxation_ignores.clone(),
+                    closed_form: o.closed_form,
                     // Absolute: worker processes need not share this one's directory.
                     model: o
                         .model

@@ -51,6 +51,8 @@ pub struct PlannerSummary {
     pub lazy: bool,
     /// Predicates FF's relaxation leaves out.
     pub relaxation_ignores: Vec<String>,
+    /// Whether goals that only place objects were planned in closed form (homes).
+    pub closed_form_placements: bool,
     /// Expansions each anticipatory candidate gets (a budget, not time: the same on any
     /// machine).
     pub candidate_expansions: u64,
@@ -276,6 +278,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 timeout_s: o.timeout_s,
                 lazy: c.lazy,
                 relaxation_ignores: o.relaxation_ignores.clone(),
+                closed_form_placements: o.closed_form && o.domain == foresight_schema::Domain::Home,
                 candidate_expansions: o.sequence.anticipatory.candidate_expansions,
                 cost_aware_filter: o.sequence.anticipatory.cost_aware_filter,
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,

@@ -348,6 +348,10 @@ pub struct EnvironmentJob {
     /// [`default_relaxation_ignores`]).
     #[serde(default)]
     pub relaxation_ignores: Vec<String>,
+    /// Plan the goals that only place objects in closed form in homes
+    /// ([`Planning::closed_form_placements`]; [`default_closed_form`]).
+    #[serde(default)]
+    pub closed_form: bool,
     /// The trained model's directory (the learned approaches need it).
     pub model: Option<std::path::PathBuf>,
 }
@@ -376,6 +380,13 @@ pub fn default_relaxation_ignores(domain: foresight_schema::Domain) -> Vec<Strin
         foresight_schema::Domain::Home => vec!["load".to_string()],
         foresight_schema::Domain::Restaurant => Vec::new(),
     }
+}
+
+/// Whether a domain's evaluations plan the goals that only place objects in closed form
+/// ([`Planning::closed_form_placements`]): homes, where every task and anticipatory
+/// candidate is such a goal (docs/BENCHMARKS.md); restaurants have none.
+pub fn default_closed_form(domain: foresight_schema::Domain) -> bool {
+    domain == foresight_schema::Domain::Home
 }
 
 /// Whether a domain's evaluations plan the goals beyond a task with the balanced FF
@@ -410,7 +421,8 @@ pub fn run_environment(
         false,
     )
     .map_err(|e| e.to_string())?
-    .balancing_goals(job.balanced_ff);
+    .balancing_goals(job.balanced_ff)
+    .closed_form_placements(job.closed_form);
     let tasks = task_sequence_mixed(
         &planning,
         job.seq_len,

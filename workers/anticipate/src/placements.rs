@@ -140,6 +140,17 @@ impl Placements {
     /// The cheapest route for task `index` and its cost.
     fn best(&self, state: &State, at: &[Vec<usize>], index: usize) -> Option<(u64, Route)> {
         let (o, c) = self.tasks.get(index).copied().flatten()?;
+        self.best_for(state, at, o, c)
+    }
+
+    /// The cheapest route to put object `o` at container `c`, and its cost.
+    fn best_for(
+        &self,
+        state: &State,
+        at: &[Vec<usize>],
+        o: usize,
+        c: usize,
+    ) -> Option<(u64, Route)> {
         if state.holding.is_some() {
             return None;
         }
@@ -208,6 +219,36 @@ impl Placements {
         }
     }
 
+    /// [`Placements::plan_all`] for many objects (`todo`, those not where `placements`
+    /// wants them): each next object the one whose closed-form plan from where the robot
+    /// is costs least. `None` where none can be placed next, or the plans move an object
+    /// placed earlier away.
+    fn plan_nearest_first(
+        &self,
+        state: &State,
+        at: &[Vec<usize>],
+        placements: &[(usize, usize)],
+        mut todo: Vec<(usize, usize)>,
+    ) -> Option<(u64, Vec<Step>)> {
+        let (mut now, mut now_at) = (state.clone(), at.to_vec());
+        let (mut steps, mut total) = (Vec::new(), 0u64);
+        while !todo.is_empty() {
+            let (k, _) = todo
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &(o, c))| Some((k, self.best_for(&now, &now_at, o, c)?.0)))
+                .min_by_key(|&(k, cost)| (cost, k))?;
+            let (o, c) = todo.remove(k);
+            let first = steps.len();
+            total += self.plan_for(&now, &now_at, o, c, &mut steps)?;
+            for &step in &steps[first..] {
+                simulate(&mut now, &mut now_at, step);
+            }
+        }
+        let placed = |&(o, c): &(usize, usize)| now.objects[o].location == ObjectLocation::In(c);
+        placements.iter().all(placed).then_some((total, steps))
+    }
+
     /// The moves of a cheapest route between locations `a` and `b` (matrix indices),
     /// appended to `out`.
     fn route(&self, a: usize, b: usize, out: &mut Vec<Step>) {
@@ -222,12 +263,26 @@ impl Placements {
     /// A plan of [`Placements::cost`]'s cost for task `index` from `state`, when
     /// closed-form: its cost and steps.
     pub fn plan(&self, state: &State, at: &[Vec<usize>], index: usize) -> Option<(u64, Vec<Step>)> {
-        let (cost, route) = self.best(state, at, index)?;
-        let (o, c) = self.tasks[index].expect("a placement: best found a route");
+        let (o, c) = self.tasks.get(index).copied().flatten()?;
+        let mut steps = Vec::new();
+        let cost = self.plan_for(state, at, o, c, &mut steps)?;
+        Some((cost, steps))
+    }
+
+    /// Appends to `steps` a cheapest plan putting object `o` at container `c` from `state`
+    /// with the hand free; returns its cost.
+    fn plan_for(
+        &self,
+        state: &State,
+        at: &[Vec<usize>],
+        o: usize,
+        c: usize,
+        steps: &mut Vec<Step>,
+    ) -> Option<u64> {
+        let (cost, route) = self.best_for(state, at, o, c)?;
         let ObjectLocation::In(from) = state.objects[o].location else {
             unreachable!("best found a route for an object in a container")
         };
-        let mut steps = Vec::new();
         let mut here = state.robot.matrix_index();
         let mut go = |to: usize, steps: &mut Vec<Step>| {
             self.route(here, to + 1, steps);
@@ -241,18 +296,81 @@ impl Placements {
         };
         match route {
             Route::There => {}
-            Route::Direct => carry(o, from, c, &mut steps),
+            Route::Direct => carry(o, from, c, steps),
             Route::OtherFirst { x, k } => {
-                carry(x, c, k, &mut steps);
-                carry(o, from, c, &mut steps);
+                carry(x, c, k, steps);
+                carry(o, from, c, steps);
             }
             Route::ObjectFirst { s, x, k } => {
-                carry(o, from, s, &mut steps);
-                carry(x, c, k, &mut steps);
-                carry(o, s, c, &mut steps);
+                carry(o, from, s, steps);
+                carry(x, c, k, steps);
+                carry(o, s, c, steps);
             }
         }
-        Some((cost, steps))
+        Some(cost)
+    }
+
+    /// A plan putting every object of `placements` (object, container) where it names,
+    /// hand free at the end, from `state` with the hand free: the objects not there yet
+    /// placed one after another, each by its closed-form plan from where the previous left
+    /// the robot, in the cheapest order (all orders of at most [`MOST_PERMUTED`] objects;
+    /// with more, the cheapest next object each time: a preparation's dozens); an order
+    /// whose later plans move an object placed earlier is not taken. `None` where no order
+    /// works. Optimal for one object; for several,
+    /// a plan that carries each object once, which is at least as cheap as any other such
+    /// plan when every target has room (a cheaper plan would have to set an object down
+    /// on the way, for an extra pick and place). Its cost and steps.
+    pub fn plan_all(
+        &self,
+        state: &State,
+        at: &[Vec<usize>],
+        placements: &[(usize, usize)],
+    ) -> Option<(u64, Vec<Step>)> {
+        let todo: Vec<(usize, usize)> = placements
+            .iter()
+            .copied()
+            .filter(|&(o, c)| state.objects[o].location != ObjectLocation::In(c))
+            .collect();
+        if state.holding.is_some() {
+            return None;
+        }
+        if todo.len() > MOST_PERMUTED {
+            return self.plan_nearest_first(state, at, placements, todo);
+        }
+        let mut best: Option<(u64, Vec<Step>)> = None;
+        let mut order: Vec<usize> = (0..todo.len()).collect();
+        loop {
+            let (mut now, mut now_at) = (state.clone(), at.to_vec());
+            let mut steps = Vec::new();
+            let mut total = 0u64;
+            let mut feasible = true;
+            for &k in &order {
+                let (o, c) = todo[k];
+                let first = steps.len();
+                match self.plan_for(&now, &now_at, o, c, &mut steps) {
+                    Some(cost) => total += cost,
+                    None => {
+                        feasible = false;
+                        break;
+                    }
+                }
+                for &step in &steps[first..] {
+                    simulate(&mut now, &mut now_at, step);
+                }
+            }
+            let placed =
+                |&(o, c): &(usize, usize)| now.objects[o].location == ObjectLocation::In(c);
+            if feasible
+                && placements.iter().all(placed)
+                && best.as_ref().is_none_or(|(b, _)| total < *b)
+            {
+                best = Some((total, steps));
+            }
+            if !next_permutation(&mut order) {
+                break;
+            }
+        }
+        best
     }
 
     /// Task `index`'s closed-form plan from `state` (grounded as `bits` by `planner`) as
@@ -269,26 +387,78 @@ impl Placements {
         index: usize,
     ) -> Option<(u64, Vec<u32>)> {
         let (cost, steps) = self.plan(state, at, index)?;
-        let location = |m: usize| match m {
-            0 => "start",
-            i => env.containers[i - 1].id.as_str(),
-        };
-        let mut now = bits.to_vec();
-        planner.task.fit(&mut now);
-        let mut operators = Vec::with_capacity(steps.len());
-        let mut total = 0;
-        for step in steps {
-            let (action, ids) = match step {
-                Step::Move(a, b) => ("move", [location(a), location(b)]),
-                Step::Pick(i, c) => ("pick", [env.objects[i].id.as_str(), location(c + 1)]),
-                Step::Place(i, c) => ("place", [env.objects[i].id.as_str(), location(c + 1)]),
-            };
-            let args = [planner.object_of(ids[0])?, planner.object_of(ids[1])?];
-            let op = planner.applicable_operator(&now, action, &args)?;
-            total += planner.task.operators[op as usize].cost;
-            now = planner.apply(&now, &[op]);
-            operators.push(op);
-        }
-        (total == cost).then_some((cost, operators))
+        ground(env, planner, bits, &steps, cost)
     }
+}
+
+/// The most objects [`Placements::plan_all`] orders every way (4! = 24 orders).
+pub const MOST_PERMUTED: usize = 4;
+
+/// `state` and its objects by container after `step`.
+fn simulate(state: &mut State, at: &mut [Vec<usize>], step: Step) {
+    match step {
+        Step::Move(_, to) => {
+            state.robot = match to {
+                0 => foresight_schema::Location::Start,
+                i => foresight_schema::Location::Container(i - 1),
+            }
+        }
+        Step::Pick(o, c) => {
+            state.objects[o].location = ObjectLocation::Held;
+            state.holding = Some(o);
+            at[c].retain(|&x| x != o);
+        }
+        Step::Place(o, c) => {
+            state.objects[o].location = ObjectLocation::In(c);
+            state.holding = None;
+            at[c].push(o);
+        }
+    }
+}
+
+/// Steps `order` to the next permutation in lexicographic order; `false` after the last.
+fn next_permutation(order: &mut [usize]) -> bool {
+    let Some(i) = (1..order.len()).rev().find(|&i| order[i - 1] < order[i]) else {
+        return false;
+    };
+    let j = (i..order.len())
+        .rev()
+        .find(|&j| order[j] > order[i - 1])
+        .expect("order[i] is one");
+    order.swap(i - 1, j);
+    order[i..].reverse();
+    true
+}
+
+/// `steps` from `bits` as `planner`'s operators, each found by schema and arguments and
+/// checked against the state it applies in; `None` where one does not apply or their costs
+/// do not add up to `cost` (a defect this guards against).
+pub fn ground(
+    env: &Environment,
+    planner: &mut EnvPlanner,
+    bits: &[u64],
+    steps: &[Step],
+    cost: u64,
+) -> Option<(u64, Vec<u32>)> {
+    let location = |m: usize| match m {
+        0 => "start",
+        i => env.containers[i - 1].id.as_str(),
+    };
+    let mut now = bits.to_vec();
+    planner.task.fit(&mut now);
+    let mut operators = Vec::with_capacity(steps.len());
+    let mut total = 0;
+    for &step in steps {
+        let (action, ids) = match step {
+            Step::Move(a, b) => ("move", [location(a), location(b)]),
+            Step::Pick(i, c) => ("pick", [env.objects[i].id.as_str(), location(c + 1)]),
+            Step::Place(i, c) => ("place", [env.objects[i].id.as_str(), location(c + 1)]),
+        };
+        let args = [planner.object_of(ids[0])?, planner.object_of(ids[1])?];
+        let op = planner.applicable_operator(&now, action, &args)?;
+        total += planner.task.operators[op as usize].cost;
+        now = planner.apply(&now, &[op]);
+        operators.push(op);
+    }
+    (total == cost).then_some((cost, operators))
 }

@@ -1,5 +1,6 @@
 //! One environment ready to plan in: grounded once, every task goal compiled once; plans
 //! come back with their end state as a world [`State`].
+use crate::placements::{ground, Placements};
 use foresight_planner::ground::GoalSpec;
 use foresight_planner::heuristics::HeuristicKind;
 use foresight_planner::search::{
@@ -7,7 +8,7 @@ use foresight_planner::search::{
     FF_FALLBACK_EXPANSIONS,
 };
 use foresight_planner::world::EnvPlanner;
-use foresight_schema::{Environment, Goal, Location, State};
+use foresight_schema::{Atom, Domain, Environment, Goal, Location, State};
 use std::borrow::Cow;
 use std::collections::HashMap;
 
@@ -82,6 +83,9 @@ pub struct Planning {
     container_objects: Vec<Option<u32>>,
     /// Task costs [`Planning::exact_value`] planned already.
     exact: ExactCosts,
+    /// A home's placements, when goals that only place objects are planned in closed form
+    /// ([`Planning::closed_form_placements`]).
+    closed_form: Option<Placements>,
 }
 
 /// The oracle's task costs by what decides them. A search for a task sees only the atoms
@@ -159,6 +163,7 @@ impl Planning {
             robot_atoms,
             container_objects,
             exact: ExactCosts::default(),
+            closed_form: None,
         })
     }
 
@@ -174,6 +179,58 @@ impl Planning {
         self
     }
 
+    /// This environment planning the goals that only place objects (a home's tasks,
+    /// anticipatory candidates, preparation's steps) in closed form where
+    /// [`Placements::plan_all`] has a plan (hand free), searching the others: a task's plan
+    /// is then optimal, a candidate's carries each object once in the cheapest order, a
+    /// preparation's in nearest-first order, and none costs a search. No effect outside
+    /// homes.
+    pub fn closed_form_placements(mut self, on: bool) -> Self {
+        self.closed_form =
+            (on && self.env.domain == Domain::Home).then(|| Placements::new(&self.env));
+        self
+    }
+
+    /// `goal` planned from `state` in closed form, when that is on and the goal only places
+    /// objects (and frees the hand).
+    fn closed_form_plan(&mut self, state: &State, goal: &Goal) -> Option<Plan> {
+        let placements = self.closed_form.as_ref()?;
+        let mut pairs = Vec::new();
+        placement_pairs(&self.env, goal, &mut pairs)?;
+        let at = placements.objects_at(state);
+        let (cost, steps) = placements.plan_all(state, &at, &pairs)?;
+        let init = self.planner.search_state(&self.env, state);
+        let (cost, ops) = ground(&self.env, &mut self.planner, &init, &steps, cost)?;
+        Some(self.finished(state, init, ops, cost, 0))
+    }
+
+    /// The plan of operators `ops` (cost `cost`, found expanding `expanded` states) from
+    /// `state`, grounded as `init`: its route and end state.
+    fn finished(
+        &mut self,
+        state: &State,
+        init: Vec<u64>,
+        ops: Vec<u32>,
+        cost: u64,
+        expanded: u64,
+    ) -> Plan {
+        let mut bits = init;
+        let mut route = vec![state.robot];
+        for &o in &ops {
+            bits = self.planner.apply(&bits, &[o]);
+            if self.planner.task.operators[o as usize].action.as_ref() == "move" {
+                route.push(self.robot_location(&bits));
+            }
+        }
+        Plan {
+            end: self.planner.decode(&self.env, &bits),
+            ops,
+            cost,
+            route,
+            expanded,
+        }
+    }
+
     /// Number of tasks in the distribution.
     pub fn tasks(&self) -> usize {
         self.task_goals.len()
@@ -181,6 +238,12 @@ impl Planning {
 
     /// Plans task `index` of the distribution from `state`.
     pub fn plan_task(&mut self, state: &State, index: usize) -> Result<Plan, PlanError> {
+        if self.closed_form.is_some() {
+            let goal = self.env.tasks.tasks[index].task.goal.clone();
+            if let Some(plan) = self.closed_form_plan(state, &goal) {
+                return Ok(plan);
+            }
+        }
         let spec = self.task_goals[index].clone();
         let name = self.env.tasks.tasks[index].task.id.clone();
         self.plan_spec_for(state, &spec, &name, Purpose::Task)
@@ -188,6 +251,9 @@ impl Planning {
 
     /// Plans an arbitrary goal from `state` (`name` for messages).
     pub fn plan_goal(&mut self, state: &State, goal: &Goal, name: &str) -> Result<Plan, PlanError> {
+        if let Some(plan) = self.closed_form_plan(state, goal) {
+            return Ok(plan);
+        }
         let spec = self
             .planner
             .goal(&self.env, goal)
@@ -207,6 +273,9 @@ impl Planning {
         name: &str,
         expansions: u64,
     ) -> Result<Plan, PlanError> {
+        if let Some(plan) = self.closed_form_plan(state, goal) {
+            return Ok(plan);
+        }
         let spec = self
             .planner
             .goal(&self.env, goal)
@@ -274,21 +343,7 @@ impl Planning {
         };
         match outcome {
             Outcome::Solved { plan, cost } => {
-                let mut bits = init.clone();
-                let mut route = vec![state.robot];
-                for &o in &plan {
-                    bits = self.planner.apply(&bits, &[o]);
-                    if self.planner.task.operators[o as usize].action.as_ref() == "move" {
-                        route.push(self.robot_location(&bits));
-                    }
-                }
-                Ok(Plan {
-                    end: self.planner.decode(&self.env, &bits),
-                    ops: plan,
-                    cost,
-                    route,
-                    expanded: stats.expanded,
-                })
+                Ok(self.finished(state, init, plan, cost, stats.expanded))
             }
             Outcome::Unsolvable => Err(PlanError::Unsolvable {
                 goal: name.to_string(),
@@ -417,6 +472,20 @@ impl Planning {
                     .operator_text(&self.planner.task.operators[o as usize])
             })
             .collect()
+    }
+}
+
+/// Appends the (object, container) pairs of `goal` to `out` when it only places objects
+/// (its atoms are `at` and `hand-free`, in conjunctions); `None` otherwise.
+fn placement_pairs(env: &Environment, goal: &Goal, out: &mut Vec<(usize, usize)>) -> Option<()> {
+    match goal {
+        Goal::And(parts) => parts.iter().try_for_each(|g| placement_pairs(env, g, out)),
+        Goal::Atom(Atom::HandFree) => Some(()),
+        Goal::Atom(Atom::At { object, container }) => {
+            out.push((env.object_index(object)?, env.container_index(container)?));
+            Some(())
+        }
+        _ => None,
     }
 }
 

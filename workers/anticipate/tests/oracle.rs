@@ -152,6 +152,78 @@ fn closed_form_plans_are_real_plans_of_the_optimal_cost() {
     );
 }
 
+/// Several placements at once (an anticipatory candidate's two or three, a preparation's
+/// dozens): `Planning::closed_form_placements` plans them without a search, and the plan
+/// reaches the goal at no less than the optimum, and mostly at it (2-3 objects: each
+/// carried once in the cheapest order).
+#[test]
+fn closed_form_plans_of_several_placements_reach_them() {
+    let (mut several, mut optimal_too, mut many) = (0, 0, 0);
+    for seed in 0..2u64 {
+        let env = home::generate(seed + 30, home::HomeSettings { rooms: Some(2) }).unwrap();
+        let mut closed = Planning::new(env.clone(), evaluation_search(30.0, false), false)
+            .unwrap()
+            .closed_form_placements(true);
+        let mut opt = optimal(env.clone());
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for k in 0..12u64 {
+            let s = state(&env, seed * 100 + k, k % 3 == 2);
+            // k < 8: two or three placements; else eight (nearest first).
+            let n = if k < 8 { 2 + (k as usize % 2) } else { 8 };
+            let mut parts = Vec::new();
+            let mut used = Vec::new();
+            while parts.len() < n {
+                let o = rng.random_range(0..env.objects.len());
+                let allowed = &env.objects[o].allowed_containers;
+                if used.contains(&o) || allowed.is_empty() {
+                    continue;
+                }
+                used.push(o);
+                let c = allowed[rng.random_range(0..allowed.len())];
+                parts.push(Goal::Atom(Atom::At {
+                    object: env.objects[o].id.clone(),
+                    container: env.containers[c].id.clone(),
+                }));
+            }
+            parts.push(Goal::Atom(Atom::HandFree));
+            let goal = Goal::And(parts);
+            let Ok(plan) = closed.plan_goal(&s, &goal, "test") else {
+                continue; // over capacity: no plan either way
+            };
+            assert_eq!(plan.expanded, 0, "closed form, no search");
+            for part in match &goal {
+                Goal::And(p) => p,
+                _ => unreachable!(),
+            } {
+                if let Goal::Atom(Atom::At { object, container }) = part {
+                    let (o, c) = (
+                        env.object_index(object).unwrap(),
+                        env.container_index(container).unwrap(),
+                    );
+                    assert_eq!(plan.end.objects[o].location, ObjectLocation::In(c));
+                }
+            }
+            assert_eq!(plan.end.holding, None);
+            if n <= 3 {
+                let best = opt.plan_goal(&s, &goal, "test").unwrap().cost;
+                assert!(plan.cost >= best, "{} below the optimum {best}", plan.cost);
+                several += 1;
+                optimal_too += usize::from(plan.cost == best);
+            } else {
+                many += 1;
+            }
+        }
+    }
+    assert!(
+        several >= 12 && many >= 4,
+        "{several} small goals, {many} large"
+    );
+    assert!(
+        optimal_too * 10 >= several * 8,
+        "{optimal_too} of {several} at the optimum"
+    );
+}
+
 #[test]
 fn restaurants_are_planned_not_closed_form() {
     let env = foresight_world::restaurant::generate(

@@ -27,6 +27,7 @@ fn myopic_evaluation_job() -> foresight_anticipate::evaluate::EnvironmentJob {
         lazy: false,
         balanced_ff: false,
         relaxation_ignores: Vec::new(),
+        closed_form: false,
         model: None,
     }
 }
