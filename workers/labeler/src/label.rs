@@ -172,15 +172,17 @@ impl Prepared {
     }
 
     /// The environment set up as evaluation plans preparations (weighted A* + FF, the
-    /// domain's relaxation), so that prepared states are those evaluation reaches.
+    /// domain's relaxation, homes' placements in closed form), so that prepared states are
+    /// those evaluation reaches.
     fn preparing(&mut self, timeout_s: f64) -> Result<&mut Planning, String> {
         if self.preparing.is_none() {
             let config = SearchConfig {
                 relaxation_ignores: evaluate::default_relaxation_ignores(self.env.domain),
                 ..evaluate::evaluation_search(timeout_s, false)
             };
-            let planning =
-                Planning::new(self.env.clone(), config, false).map_err(|e| e.to_string())?;
+            let planning = Planning::new(self.env.clone(), config, false)
+                .map_err(|e| e.to_string())?
+                .closed_form_placements(evaluate::default_closed_form(self.env.domain));
             self.preparing = Some(planning);
         }
         Ok(self.preparing.as_mut().expect("set above"))
