@@ -110,12 +110,6 @@ impl Placements {
         }
     }
 
-    /// Whether task `index` is a single placement (closed-form from a state with the hand
-    /// free).
-    pub fn is_placement(&self, index: usize) -> bool {
-        self.tasks.get(index).is_some_and(Option::is_some)
-    }
-
     /// The objects at each container of `state` (what [`Placements::cost`] needs besides it).
     pub fn objects_at(&self, state: &State) -> Vec<Vec<usize>> {
         let mut at = vec![Vec::new(); self.capacity.len()];
@@ -239,14 +233,27 @@ impl Placements {
                 .filter_map(|(k, &(o, c))| Some((k, self.best_for(&now, &now_at, o, c)?.0)))
                 .min_by_key(|&(k, cost)| (cost, k))?;
             let (o, c) = todo.remove(k);
-            let first = steps.len();
-            total += self.plan_for(&now, &now_at, o, c, &mut steps)?;
-            for &step in &steps[first..] {
-                simulate(&mut now, &mut now_at, step);
-            }
+            total += self.place_next(&mut now, &mut now_at, o, c, &mut steps)?;
         }
-        let placed = |&(o, c): &(usize, usize)| now.objects[o].location == ObjectLocation::In(c);
-        placements.iter().all(placed).then_some((total, steps))
+        all_placed(&now, placements).then_some((total, steps))
+    }
+
+    /// [`Placements::plan_for`] from `now` (objects by container `now_at`), both brought
+    /// to the state its steps reach.
+    fn place_next(
+        &self,
+        now: &mut State,
+        now_at: &mut [Vec<usize>],
+        o: usize,
+        c: usize,
+        steps: &mut Vec<Step>,
+    ) -> Option<u64> {
+        let first = steps.len();
+        let cost = self.plan_for(now, now_at, o, c, steps)?;
+        for &step in &steps[first..] {
+            simulate(now, now_at, step);
+        }
+        Some(cost)
     }
 
     /// The moves of a cheapest route between locations `a` and `b` (matrix indices),
@@ -342,29 +349,14 @@ impl Placements {
         loop {
             let (mut now, mut now_at) = (state.clone(), at.to_vec());
             let mut steps = Vec::new();
-            let mut total = 0u64;
-            let mut feasible = true;
-            for &k in &order {
+            let total: Option<u64> = order.iter().try_fold(0, |total, &k| {
                 let (o, c) = todo[k];
-                let first = steps.len();
-                match self.plan_for(&now, &now_at, o, c, &mut steps) {
-                    Some(cost) => total += cost,
-                    None => {
-                        feasible = false;
-                        break;
-                    }
+                Some(total + self.place_next(&mut now, &mut now_at, o, c, &mut steps)?)
+            });
+            if let Some(total) = total {
+                if all_placed(&now, placements) && best.as_ref().is_none_or(|(b, _)| total < *b) {
+                    best = Some((total, steps));
                 }
-                for &step in &steps[first..] {
-                    simulate(&mut now, &mut now_at, step);
-                }
-            }
-            let placed =
-                |&(o, c): &(usize, usize)| now.objects[o].location == ObjectLocation::In(c);
-            if feasible
-                && placements.iter().all(placed)
-                && best.as_ref().is_none_or(|(b, _)| total < *b)
-            {
-                best = Some((total, steps));
             }
             if !next_permutation(&mut order) {
                 break;
@@ -393,6 +385,13 @@ impl Placements {
 
 /// The most objects [`Placements::plan_all`] orders every way (4! = 24 orders).
 pub const MOST_PERMUTED: usize = 4;
+
+/// Whether every object of `placements` (object, container) is where it names in `state`.
+fn all_placed(state: &State, placements: &[(usize, usize)]) -> bool {
+    placements
+        .iter()
+        .all(|&(o, c)| state.objects[o].location == ObjectLocation::In(c))
+}
 
 /// `state` and its objects by container after `step`.
 fn simulate(state: &mut State, at: &mut [Vec<usize>], step: Step) {

@@ -390,7 +390,7 @@ pub(crate) fn is_goal(goal: &GoalSpec, s: &State) -> bool {
         .any(|(p, n)| p.iter().all(|&a| test(s, a)) && n.iter().all(|&a| !test(s, a)))
 }
 
-pub(crate) fn applicable(op: &Operator, s: &State) -> bool {
+pub(crate) fn applicable(op: &Operator, s: &[u64]) -> bool {
     op.pre_pos().iter().all(|&a| test(s, a)) && op.pre_neg().iter().all(|&a| !test(s, a))
 }
 

@@ -195,17 +195,21 @@ impl EnvPlanner {
             }
             map
         });
-        let holds = |a: crate::ground::AtomId| {
-            (a as usize) < bits.len() * 64 && crate::ground::test(bits, a)
+        // A state sized before later atoms were interned has them false.
+        let fitted;
+        let bits = if bits.len() < self.task.state_words() {
+            let mut s = bits.to_vec();
+            self.task.fit(&mut s);
+            fitted = s;
+            &fitted
+        } else {
+            bits
         };
         by_head
             .get(&(std::sync::Arc::from(action), head(args)))?
             .iter()
             .copied()
-            .find(|&o| {
-                let op = &self.task.operators[o as usize];
-                op.pre_pos().iter().all(|&a| holds(a)) && !op.pre_neg().iter().any(|&a| holds(a))
-            })
+            .find(|&o| crate::search::applicable(&self.task.operators[o as usize], bits))
     }
 
     /// Plans `goal` from `state`.
