@@ -7,7 +7,9 @@
 # written, default docs/RESULTS.md), DOMAINS (default "restaurant home": the domains run,
 # each independently of the other),
 # ENVS (evaluation environments, default 500), STATES (labelled states per domain,
-# default 10000), EPOCHS (20), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
+# default 10000), EPOCHS (20: the most), PATIENCE (3: training stops once the held-out
+# error has not improved for 3 epochs and keeps the best epoch's model; 0: every epoch, the
+# last one kept), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
 # ORACLE_ENVS (environments for the oracle row, default 10: it plans every task of the
 # distribution from every candidate), ORACLE_SEQ_LEN (tasks per oracle sequence, default 10 in
 # restaurants, 5 in homes), ORACLE_SAMPLES (candidates sampled per oracle task, default 30),
@@ -39,6 +41,8 @@ runs() { [[ " $domains " == *" $1 "* ]]; }
 envs=${ENVS:-500}
 states=${STATES:-10000}
 epochs=${EPOCHS:-20}
+patience=${PATIENCE:-3}
+early=(); [ "$patience" != 0 ] && early=(--patience "$patience")
 workers=${WORKERS:-2}
 samples=${SAMPLES:-200}
 prep_steps=${PREP_STEPS:-5000}
@@ -116,13 +120,15 @@ for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-tes
 
 # Two training seeds per domain, the one with the lower held-out error kept: training
 # sometimes settles on a plateau (seed 0 on the 10,000 mixed restaurant states: 14.4% held-out
-# error; seed 1: 4.75%, docs/BENCHMARKS.md).
+# error; seed 1: 4.75%, docs/BENCHMARKS.md). Early stopping: on the 10,000 home states the
+# held-out error was lowest at epochs 3 and 2 of 20 (6.6% and 7.5%) and 10.4% and 8.8% at the
+# last, while on restaurants it still fell slowly at epoch 18 (docs/BENCHMARKS.md).
 for domain in $domains; do
   [ -f "$out/$domain-model/model.json" ] && continue
   for seed in 0 1; do
     [ -f "$out/$domain-model-s$seed/model.json" ] || "$bin/foresight-train" \
       --data "$out/$domain-data" --data "$out/$domain-seq-data" --out "$out/$domain-model-s$seed" \
-      --epochs "$epochs" --step-size 5000 --seed $seed --threads "$workers"
+      --epochs "$epochs" "${early[@]}" --step-size 5000 --seed $seed --threads "$workers"
   done
   best=$(python3 -c 'import json,sys; print(min(sys.argv[1:], key=lambda d: json.load(open(d + "/model.json"))["metrics"]["val_mae"]))' "$out/$domain-model-s0" "$out/$domain-model-s1")
   cp -r "$best" "$out/$domain-model"
@@ -155,7 +161,7 @@ elapsed=$(( $(date +%s) - started ))
 {
   echo "# Results"
   echo
-  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=${PREP_ROBOT_TO_TARGET:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs PATIENCE=$patience SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=${PREP_ROBOT_TO_TARGET:-0} scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"

@@ -62,6 +62,10 @@ struct Args {
     /// libtorch intra-op threads [default: libtorch's].
     #[arg(long)]
     threads: Option<usize>,
+    /// Early stopping: end once the held-out MAE has not improved for N epochs, and write
+    /// the epoch with the lowest held-out MAE instead of the last.
+    #[arg(long, value_name = "N")]
+    patience: Option<u64>,
     /// Print the final report as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -92,6 +96,7 @@ fn run(args: Args) -> Result<ExitCode> {
         init: args.init,
         val_fraction: args.val_fraction,
         threads: args.threads,
+        patience: args.patience,
     };
     match train(&config) {
         Ok(report) => {
@@ -99,11 +104,14 @@ fn run(args: Args) -> Result<ExitCode> {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 println!(
-                    "{}: {} steps, {} epochs; train MAE {:.2} ({} records, {} environments); \
+                    "{}: {} steps, {} epochs{}; train MAE {:.2} ({} records, {} environments); \
                      held-out MAE {} ({} records, {} environments); {:.0} graphs/s",
                     config.out.display(),
                     report.steps,
                     report.epochs,
+                    report
+                        .best_epoch
+                        .map_or(String::new(), |b| format!(" (kept epoch {b})")),
                     report.train_mae,
                     report.train_records,
                     report.train_environments,

@@ -78,6 +78,11 @@ pub struct TrainConfig {
     pub val_fraction: f64,
     /// Intra-op threads of libtorch (`None`: its default).
     pub threads: Option<usize>,
+    /// Early stopping: end the run once the held-out MAE has not improved for this many
+    /// epochs, and write the epoch with the lowest held-out MAE, not the last (`None`: run
+    /// every epoch, write the last).
+    #[serde(default)]
+    pub patience: Option<u64>,
 }
 
 impl TrainConfig {
@@ -113,6 +118,12 @@ impl TrainConfig {
         if self.threads == Some(0) {
             return bad("--threads must be at least 1");
         }
+        if self.patience == Some(0) {
+            return bad("--patience must be at least 1");
+        }
+        if self.patience.is_some() && self.val_fraction == 0.0 {
+            return bad("--patience needs held-out environments: give --val-fraction above 0");
+        }
         Ok(())
     }
 }
@@ -141,6 +152,10 @@ pub struct EpochMetrics {
 pub struct TrainReport {
     /// Epochs run (a last partial one counts).
     pub epochs: u64,
+    /// With early stopping (`--patience`), the epoch whose weights were written: the one with
+    /// the lowest held-out MAE (the final metrics below are that epoch's).
+    #[serde(default)]
+    pub best_epoch: Option<u64>,
     /// Optimiser steps in this run.
     pub steps: u64,
     /// Steps the optimiser had taken before this run (a warm start's parent's total).
@@ -370,6 +385,47 @@ fn load_optimizer(dir: &Path, optimiser: &mut Adagrad) -> Result<u64, TrainError
     Ok(steps)
 }
 
+/// The state of a run at the end of an epoch, kept by early stopping: every variable of the
+/// network (batch-norm statistics too), the optimiser's accumulators and the step count.
+struct Snapshot {
+    epoch: u64,
+    step: u64,
+    val_mae: f64,
+    variables: Vec<(String, Tensor)>,
+    optimiser: Tensor,
+}
+
+impl Snapshot {
+    fn take(vs: &nn::VarStore, optimiser: &Adagrad, epoch: u64, step: u64, val_mae: f64) -> Self {
+        let mut variables: Vec<(String, Tensor)> = vs
+            .variables()
+            .into_iter()
+            .map(|(name, t)| (name, t.detach().copy()))
+            .collect();
+        variables.sort_by(|a, b| a.0.cmp(&b.0));
+        Snapshot {
+            epoch,
+            step,
+            val_mae,
+            variables,
+            optimiser: optimiser.state().copy(),
+        }
+    }
+
+    /// Puts the kept values back into `vs` and `optimiser`.
+    fn restore(&self, vs: &nn::VarStore, optimiser: &mut Adagrad) -> Result<(), TrainError> {
+        let mut live = vs.variables();
+        tch::no_grad(|| {
+            for (name, kept) in &self.variables {
+                live.get_mut(name).expect("the same var store").copy_(kept);
+            }
+        });
+        optimiser
+            .set_state(&self.optimiser)
+            .map_err(|m| TrainError::Config(format!("restoring the best epoch: {m}")))
+    }
+}
+
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), TrainError> {
     let tmp = path.with_extension("tmp");
     let io = |source| TrainError::Io {
@@ -392,6 +448,13 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
     if split.train.is_empty() {
         return Err(TrainError::Config(
             "no training records after the split".into(),
+        ));
+    }
+    if config.patience.is_some() && split.val.is_empty() {
+        return Err(TrainError::Config(
+            "--patience needs held-out environments, and the split left none: \
+             give more environments or a larger --val-fraction"
+                .into(),
         ));
     }
     let table = EmbeddingTable::builtin();
@@ -459,6 +522,7 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
     let mut graphs_trained = 0usize;
     let rest_dim = prepared.layout.rest_dim();
     let norm = prepared.normaliser.clone();
+    let mut best: Option<Snapshot> = None;
     while step < total_steps {
         epoch += 1;
         let mut order = split.train.clone();
@@ -519,8 +583,26 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
             path: metrics_path.clone(),
             source,
         })?;
+        if let (Some(patience), Some(v)) = (config.patience, val_mae) {
+            if best.as_ref().is_none_or(|b| v < b.val_mae) {
+                best = Some(Snapshot::take(&vs, &optimiser, epoch, step, v));
+            }
+            let since = epoch - best.as_ref().map_or(epoch, |b| b.epoch);
+            if since >= patience {
+                tracing::info!(epoch, best_epoch = ?best.as_ref().map(|b| b.epoch), "early stop");
+                break;
+            }
+        }
     }
     bar.finish_and_clear();
+    // Early stopping writes the best epoch's network and optimiser, at its step count.
+    let kept_step = match &best {
+        Some(b) => {
+            b.restore(&vs, &mut optimiser)?;
+            b.step
+        }
+        None => step,
+    };
 
     // Final evaluation, predictions listing and plot.
     let train_pred = predict(&net, &prepared, &vocabulary, &split.train, device);
@@ -552,6 +634,7 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
     let report = TrainReport {
         parent_val_mae,
         epochs: epoch,
+        best_epoch: best.as_ref().map(|b| b.epoch),
         steps: step,
         initial_step,
         train_records: split.train.len(),
@@ -596,7 +679,7 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
 
     write_atomic(
         &config.out.join(OPTIMIZER_FILE),
-        &optimizer_bytes(&optimiser, initial_step + step),
+        &optimizer_bytes(&optimiser, initial_step + kept_step),
     )?;
     let bytes = weights::serialize(&vs, &arch, &prepared.embeddings, words, table.dim);
     let weights_sha256 = hex::encode(Sha256::digest(&bytes));

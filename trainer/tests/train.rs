@@ -58,6 +58,7 @@ fn config(out: &Path) -> TrainConfig {
         init: None,
         val_fraction: 0.2,
         threads: Some(1),
+        patience: None,
     }
 }
 
@@ -257,6 +258,78 @@ fn the_same_seed_gives_the_same_model_and_a_warm_start_records_its_parent() {
     assert!(err.contains("--hidden") && err.contains("--init"), "{err}");
 }
 
+/// Early stopping ends the run `patience` epochs after the lowest held-out MAE and writes
+/// that epoch's network: the model scores the held-out records as that epoch did, better
+/// than the last epoch run, and a warm start continues at that epoch's step.
+#[test]
+fn early_stopping_writes_the_epoch_with_the_lowest_held_out_error() {
+    let out = tempfile::tempdir().unwrap();
+    let mut c = config(out.path());
+    c.epochs = 40;
+    c.patience = Some(2);
+    let report = train(&c).unwrap();
+    let metrics = std::fs::read_to_string(out.path().join("metrics.jsonl")).unwrap();
+    let val: Vec<f64> = metrics
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["val_mae"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(val.len() as u64, report.epochs);
+    // The first epoch with the lowest held-out MAE, 1-based.
+    let best = val
+        .iter()
+        .enumerate()
+        .fold(0, |b, (i, &v)| if v < val[b] { i } else { b })
+        + 1;
+    assert_eq!(report.best_epoch, Some(best as u64));
+    assert!(report.epochs < 40, "stopped early: {val:?}");
+    assert_eq!(report.epochs, best as u64 + 2, "{val:?}");
+    let kept = val[best - 1];
+    assert!(*val.last().unwrap() > kept);
+    let reported = report.val_mae.unwrap();
+    assert!(
+        (reported - kept).abs() <= 1e-9 * kept,
+        "{reported} vs {kept}"
+    );
+    // The written weights, run natively on the held-out records, give that error.
+    let est = Estimator::load(out.path()).unwrap();
+    let records = foresight_shards::manifest::Manifest::read(run_dir())
+        .unwrap()
+        .read_records(run_dir())
+        .unwrap();
+    let by_id: std::collections::HashMap<String, &foresight_schema::Record> =
+        records.iter().map(|r| (r.id.to_string(), r)).collect();
+    let csv = std::fs::read_to_string(out.path().join("val_predictions.csv")).unwrap();
+    let held_out: Vec<&foresight_schema::Record> = csv
+        .lines()
+        .skip(1)
+        .map(|l| by_id[l.split(',').next().unwrap()])
+        .collect();
+    assert_eq!(held_out.len(), report.val_records);
+    let graphs: Vec<SceneGraph> = held_out.iter().map(|r| r.scene_graph.clone()).collect();
+    let predicted = est.predict(&graphs).unwrap();
+    let native: f64 = predicted
+        .iter()
+        .zip(&held_out)
+        .map(|(p, r)| (p - r.label).abs())
+        .sum::<f64>()
+        / held_out.len() as f64;
+    assert!(
+        (native - kept).abs() <= 1e-3 * kept,
+        "native {native} vs {kept}"
+    );
+    // A warm start continues from the kept epoch: 6 steps an epoch.
+    let child = out.path().join("child");
+    let mut warm = config(&child);
+    warm.init = Some(out.path().to_path_buf());
+    warm.hidden = None;
+    warm.epochs = 1;
+    assert_eq!(train(&warm).unwrap().initial_step, 6 * best as u64);
+}
+
 #[test]
 fn damaged_or_mismatched_models_are_refused_with_the_file_named() {
     let out = tempfile::tempdir().unwrap();
@@ -360,6 +433,7 @@ fn the_cli_reports_bad_input_with_distinct_exit_codes() {
         ("--lr", "0"),
         ("--gamma", "2"),
         ("--batch-size", "0"),
+        ("--patience", "0"),
     ] {
         let r = train_cli(&[
             "--data",
@@ -372,6 +446,23 @@ fn the_cli_reports_bad_input_with_distinct_exit_codes() {
         assert_eq!(r.status.code(), Some(30), "{flag}");
         assert!(String::from_utf8_lossy(&r.stderr).contains(flag), "{flag}");
     }
+    // Early stopping without held-out environments: 30, naming both flags.
+    let r = train_cli(&[
+        "--data",
+        data,
+        "--out",
+        out.path().join("y").to_str().unwrap(),
+        "--patience",
+        "2",
+        "--val-fraction",
+        "0",
+    ]);
+    assert_eq!(r.status.code(), Some(30));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("--patience") && err.contains("--val-fraction"),
+        "{err}"
+    );
     // A damaged shard: 30, naming the shard; no model written.
     let copy = out.path().join("run");
     copy_dir(run_dir(), &copy);
