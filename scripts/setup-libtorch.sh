@@ -7,8 +7,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=.venv
 site=$PWD/$venv/lib/python3.11/site-packages
-if ! [ -f "$site/torch/lib/libtorch_cpu.so" ] || ! "$venv/bin/python" -c \
-    "import torch, sys; sys.exit(0 if torch.__version__.startswith('2.13.0') else 1)" >/dev/null 2>&1; then
+# Installed is checked by the files, not by importing torch: without its dependencies the
+# CUDA build's Python side does not import (no cuDNN), which made every call reinstall.
+if ! [ -f "$site/torch/lib/libtorch_cpu.so" ] || ! [ -d "$site/torch-2.13.0.dist-info" ] ||
+    ! [ -f "$site/numpy/__init__.py" ]; then
   python3 -m venv "$venv" >&2
   "$venv/bin/pip" install --quiet --disable-pip-version-check --no-deps \
     torch==2.13.0 nvidia-cuda-runtime==13.0.96 nvidia-cuda-cupti==13.0.85 >&2
