@@ -4,7 +4,8 @@
 #   scripts/reproduce-paper.sh            # full scale (see docs/RESULTS.md for the time it takes)
 #   ENVS=20 STATES=1000 scripts/reproduce-paper.sh   # a quick, smaller run
 # Env: PROFILE (cargo profile, default release), OUT (default runs/paper), RESULTS (the file
-# written, default docs/RESULTS.md), DOMAINS (default "restaurant home": the domains run,
+# written, default docs/RESULTS.md: the run's section, between markers naming its domains, is
+# replaced or added after the title; the rest of the file is kept), DOMAINS (default "restaurant home": the domains run,
 # each independently of the other),
 # ENVS (evaluation environments, default 500), STATES (labelled states per domain,
 # default 10000), EPOCHS (20: the most), PATIENCE (3: training stops once the held-out
@@ -158,21 +159,46 @@ for domain in $domains; do
 done
 
 elapsed=$(( $(date +%s) - started ))
+# The run's section of the results file: between markers named by the domains run, so that a
+# run replaces its own earlier section (a home-only run the home-only one) and keeps the rest
+# of the file, hand-written sections included.
+section=$(mktemp)
 {
-  echo "# Results"
+  echo "<!-- reproduce-paper.sh: $domains: begin -->"
+  echo "## The protocol, $domains ($(date -u +%Y-%m-%d), \`scripts/reproduce-paper.sh\`)"
   echo
   echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs PATIENCE=$patience SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=${PREP_ROBOT_TO_TARGET:-0} scripts/reproduce-paper.sh\`"
-  echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); wall time ${elapsed} s."
+  echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"
   echo "|---|---|"
   awk '{ s = $NF; $NF = ""; sub(/ $/, ""); printf "| %s | %d s (%.2f h) |\n", $0, s, s / 3600 }' "$out/phases.txt"
   echo
   for domain in $domains; do
-    sed 's/^# /## /' "$out/$domain-eval/summary.md"
+    sed 's/^# /### /' "$out/$domain-eval/summary.md"
     echo
-    sed 's/^# /### Oracle: /' "$out/$domain-oracle/summary.md"
+    sed 's/^# /#### Oracle: /' "$out/$domain-oracle/summary.md"
     echo
   done
-} > "$results"
-echo "wrote $results (${elapsed} s)"
+  echo "<!-- reproduce-paper.sh: $domains: end -->"
+} > "$section"
+python3 - "$results" "$section" "$domains" <<'PY'
+import os, sys
+path, section_file, domains = sys.argv[1:]
+section = open(section_file).read()
+begin, end = f"<!-- reproduce-paper.sh: {domains}: begin -->", f"<!-- reproduce-paper.sh: {domains}: end -->"
+text = open(path).read() if os.path.exists(path) else "# Results\n"
+if begin in text and end in text[text.index(begin):]:
+    i = text.index(begin)
+    j = text.index(end, i) + len(end) + 1
+    text = text[:i] + section + text[j:]
+else:
+    # After the title line: the newest run first.
+    first, _, rest = text.partition("\n")
+    text = first + "\n\n" + section + ("\n" + rest.lstrip("\n") if rest.strip() else "")
+tmp = path + ".tmp"
+open(tmp, "w").write(text)
+os.replace(tmp, path)
+PY
+rm -f "$section"
+echo "wrote the $domains section of $results (${elapsed} s)"
