@@ -8,9 +8,10 @@
 # replaced or added after the title; the rest of the file is kept), DOMAINS (default "restaurant home": the domains run,
 # each independently of the other),
 # ENVS (evaluation environments, default 500), STATES (labelled states per domain,
-# default 10000), EPOCHS (20: the most), PATIENCE (3: training stops once the held-out
-# error has not improved for 3 epochs and keeps the best epoch's model; 0: every epoch, the
-# last one kept), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
+# default 10000), EPOCHS (20: the most), PATIENCE (N: training stops once the held-out
+# error has not improved for N epochs and keeps the best epoch's model; 0: every epoch, the
+# last one kept; default 3 in restaurants, 0 in homes: docs/BENCHMARKS.md, "Early
+# stopping"), WORKERS (2), SAMPLES (200), PREP_STEPS (5000),
 # ORACLE_ENVS (environments for the oracle row, default 10: it plans every task of the
 # distribution from every candidate), ORACLE_SEQ_LEN (tasks per oracle sequence, default 10 in
 # restaurants, 5 in homes), ORACLE_SAMPLES (candidates sampled per oracle task, default 30),
@@ -42,8 +43,11 @@ runs() { [[ " $domains " == *" $1 "* ]]; }
 envs=${ENVS:-500}
 states=${STATES:-10000}
 epochs=${EPOCHS:-20}
-patience=${PATIENCE:-3}
-early=(); [ "$patience" != 0 ] && early=(--patience "$patience")
+# Early stopping per domain: in homes the early-stopped model (held-out error 6.6% against
+# 8.8%) prepared worse (prep-myopic +9.5 ± 8.4 a task on 100 houses), so homes train every
+# epoch unless PATIENCE says otherwise.
+patience_of() { case $1 in restaurant) echo "${PATIENCE:-3}" ;; *) echo "${PATIENCE:-0}" ;; esac; }
+patience=${PATIENCE:-3/0}
 workers=${WORKERS:-2}
 samples=${SAMPLES:-200}
 prep_steps=${PREP_STEPS:-5000}
@@ -121,11 +125,11 @@ for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-tes
 
 # Two training seeds per domain, the one with the lower held-out error kept: training
 # sometimes settles on a plateau (seed 0 on the 10,000 mixed restaurant states: 14.4% held-out
-# error; seed 1: 4.75%, docs/BENCHMARKS.md). Early stopping: on the 10,000 home states the
-# held-out error was lowest at epochs 3 and 2 of 20 (6.6% and 7.5%) and 10.4% and 8.8% at the
-# last, while on restaurants it still fell slowly at epoch 18 (docs/BENCHMARKS.md).
+# error; seed 1: 4.75%, docs/BENCHMARKS.md). Early stopping (restaurants): the 10,000
+# consumed-service states stopped at epochs 16 and 12 (1.79% kept), 320 s for both.
 for domain in $domains; do
   [ -f "$out/$domain-model/model.json" ] && continue
+  early=(); [ "$(patience_of "$domain")" != 0 ] && early=(--patience "$(patience_of "$domain")")
   for seed in 0 1; do
     [ -f "$out/$domain-model-s$seed/model.json" ] || "$bin/foresight-train" \
       --data "$out/$domain-data" --data "$out/$domain-seq-data" --out "$out/$domain-model-s$seed" \
