@@ -129,7 +129,7 @@ for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-tes
 # consumed-service states stopped at epochs 16 and 12 (1.79% kept), 320 s for both.
 for domain in $domains; do
   [ -f "$out/$domain-model/model.json" ] && continue
-  early=(); [ "$(patience_of "$domain")" != 0 ] && early=(--patience "$(patience_of "$domain")")
+  p=$(patience_of "$domain"); early=(); [ "$p" != 0 ] && early=(--patience "$p")
   for seed in 0 1; do
     [ -f "$out/$domain-model-s$seed/model.json" ] || "$bin/foresight-train" \
       --data "$out/$domain-data" --data "$out/$domain-seq-data" --out "$out/$domain-model-s$seed" \

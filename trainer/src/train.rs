@@ -397,12 +397,11 @@ struct Snapshot {
 
 impl Snapshot {
     fn take(vs: &nn::VarStore, optimiser: &Adagrad, epoch: u64, step: u64, val_mae: f64) -> Self {
-        let mut variables: Vec<(String, Tensor)> = vs
+        let variables = vs
             .variables()
             .into_iter()
             .map(|(name, t)| (name, t.detach().copy()))
             .collect();
-        variables.sort_by(|a, b| a.0.cmp(&b.0));
         Snapshot {
             epoch,
             step,
@@ -587,7 +586,7 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, TrainError> {
             if best.as_ref().is_none_or(|b| v < b.val_mae) {
                 best = Some(Snapshot::take(&vs, &optimiser, epoch, step, v));
             }
-            let since = epoch - best.as_ref().map_or(epoch, |b| b.epoch);
+            let since = epoch - best.as_ref().expect("kept above").epoch;
             if since >= patience {
                 tracing::info!(epoch, best_epoch = ?best.as_ref().map(|b| b.epoch), "early stop");
                 break;
