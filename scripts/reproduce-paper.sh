@@ -130,10 +130,31 @@ for i in $(seq 10 19); do ln -sf "$PWD/$houses/house_$i.json" "$out/procthor-tes
 for domain in $domains; do
   [ -f "$out/$domain-model/model.json" ] && continue
   p=$(patience_of "$domain"); early=(); [ "$p" != 0 ] && early=(--patience "$p")
+  # With two or more cores the seeds train side by side, each on half the threads: libtorch's
+  # ops here are too small to use two threads well, and two one-thread trainings take 1.9x
+  # less wall time than the same two on two threads one after the other (docs/BENCHMARKS.md,
+  # "Training seeds side by side"). One thread gives the same model whatever else runs.
+  pids=()
   for seed in 0 1; do
-    [ -f "$out/$domain-model-s$seed/model.json" ] || "$bin/foresight-train" \
-      --data "$out/$domain-data" --data "$out/$domain-seq-data" --out "$out/$domain-model-s$seed" \
-      --epochs "$epochs" "${early[@]}" --step-size 5000 --seed $seed --threads "$workers"
+    [ -f "$out/$domain-model-s$seed/model.json" ] && continue
+    train=("$bin/foresight-train" --data "$out/$domain-data" --data "$out/$domain-seq-data" \
+      --out "$out/$domain-model-s$seed" --epochs "$epochs" "${early[@]}" --step-size 5000 --seed $seed)
+    if [ "$workers" -ge 2 ]; then
+      "${train[@]}" --threads $(( workers / 2 )) > "$out/$domain-train-s$seed.log" 2>&1 &
+      pids+=($!)
+    else
+      "${train[@]}" --threads "$workers"
+    fi
+  done
+  for pid in "${pids[@]}"; do
+    if ! wait "$pid"; then
+      kill "${pids[@]}" 2> /dev/null || true
+      echo "$domain training failed: $out/$domain-train-s0.log, $out/$domain-train-s1.log" >&2
+      exit 1
+    fi
+  done
+  for seed in 0 1; do
+    if [ -f "$out/$domain-train-s$seed.log" ]; then tail -n 1 "$out/$domain-train-s$seed.log"; fi
   done
   best=$(python3 -c 'import json,sys; print(min(sys.argv[1:], key=lambda d: json.load(open(d + "/model.json"))["metrics"]["val_mae"]))' "$out/$domain-model-s0" "$out/$domain-model-s1")
   cp -r "$best" "$out/$domain-model"
