@@ -15,6 +15,11 @@ pub struct Ff<'a> {
     exploration: Exploration,
     marked_op: Vec<bool>,
     marked_fact: Vec<bool>,
+    /// The facts and the operators the last extraction marked (to unmark only those), and
+    /// its stack: reused, as an evaluation takes a few microseconds.
+    marked_facts: Vec<u32>,
+    marked_ops: Vec<u32>,
+    stack: Vec<u32>,
     projection: DeferredProjection<'a>,
     balance: Option<Balance<'a>>,
 }
@@ -51,6 +56,9 @@ impl<'a> Ff<'a> {
             exploration: Exploration::default(),
             marked_op: vec![false; n_ops],
             marked_fact: vec![false; n_facts],
+            marked_facts: Vec::new(),
+            marked_ops: Vec::new(),
+            stack: Vec::new(),
             projection: DeferredProjection::new(None),
             balance: None,
         }
@@ -97,6 +105,8 @@ impl Heuristic for Ff<'_> {
             self.costs = self.task.ops.iter().map(|o| o.cost).collect();
             self.marked_op = vec![false; self.task.ops.len()];
             self.marked_fact = vec![false; self.task.facts];
+            self.marked_facts.clear();
+            self.marked_ops.clear();
             if let Some(b) = &mut self.balance {
                 b.producers = None;
             }
@@ -110,9 +120,15 @@ impl Heuristic for Ff<'_> {
                 preferred: Vec::new(),
             };
         }
-        self.marked_op.iter_mut().for_each(|m| *m = false);
-        self.marked_fact.iter_mut().for_each(|m| *m = false);
-        let mut stack = vec![self.task.goal_fact];
+        for f in self.marked_facts.drain(..) {
+            self.marked_fact[f as usize] = false;
+        }
+        for o in self.marked_ops.drain(..) {
+            self.marked_op[o as usize] = false;
+        }
+        let mut stack = std::mem::take(&mut self.stack);
+        stack.clear();
+        stack.push(self.task.goal_fact);
         let (mut h, mut preferred) = (0u64, Vec::new());
         if let Some(b) = &mut self.balance {
             b.plan.clear();
@@ -121,10 +137,12 @@ impl Heuristic for Ff<'_> {
             if std::mem::replace(&mut self.marked_fact[f as usize], true) {
                 continue;
             }
+            self.marked_facts.push(f);
             let o = self.exploration.supporter[f as usize];
             if o == u32::MAX || std::mem::replace(&mut self.marked_op[o as usize], true) {
                 continue;
             }
+            self.marked_ops.push(o);
             let op = &self.task.ops[o as usize];
             h += op.cost;
             if let Some(b) = &mut self.balance {
@@ -142,6 +160,7 @@ impl Heuristic for Ff<'_> {
             }
             stack.extend(pre.iter().copied());
         }
+        self.stack = stack;
         if let Some(b) = &mut self.balance {
             h = h.saturating_add(b.top_up(&self.task, &self.exploration, &self.marked_fact, state));
         }

@@ -548,6 +548,53 @@ impl PreconditionChoice {
     }
 }
 
+/// An exploration's buffers borrowed apart for its hot loop, so that the loop holds them
+/// as slices instead of reaching each through `self`.
+struct Frontier<'e> {
+    fact_cost: &'e mut [u64],
+    supporter: &'e mut [u32],
+    ops: &'e mut [OpProgress],
+    heap: &'e mut CostQueue,
+    work: &'e mut u64,
+}
+
+impl Frontier<'_> {
+    /// Fact `f` has its final cost `c`: count it in the operators that need it and relax the
+    /// effects of those it completes (`MAX`: costs combine as hmax's, else as hadd's).
+    #[inline(always)]
+    fn settle<const MAX: bool>(&mut self, task: &RelaxedTask, f: u32, c: u64, costs: &[u64]) {
+        let consumers = task.consumers_of(f as usize);
+        *self.work += consumers.len() as u64;
+        for &o in consumers {
+            let o = o as usize;
+            let op = &mut self.ops[o];
+            op.pre_cost = if MAX {
+                op.pre_cost.max(c)
+            } else {
+                op.pre_cost.saturating_add(c)
+            };
+            op.unsatisfied -= 1;
+            if op.unsatisfied == 0 {
+                let v = op.pre_cost.saturating_add(costs[o]);
+                self.offer(task, o, v);
+            }
+        }
+    }
+
+    /// Offers cost `v` through operator `o` to each of its effects, queueing those it lowers.
+    #[inline(always)]
+    fn offer(&mut self, task: &RelaxedTask, o: usize, v: u64) {
+        for &a in task.adds_of(o) {
+            let a = a as usize;
+            if v < self.fact_cost[a] {
+                self.fact_cost[a] = v;
+                self.supporter[a] = o as u32;
+                self.heap.push(v, a as u32);
+            }
+        }
+    }
+}
+
 impl Exploration {
     /// Propagates costs from `state` with operator costs `costs` until the goal's cost is
     /// final; returns it. Facts costlier than the goal may be left unexplored.
@@ -580,6 +627,21 @@ impl Exploration {
         combine: Combine,
         stop_at_goal: bool,
     ) -> u64 {
+        match combine {
+            Combine::Max => self.propagate_as::<true>(task, state, costs, stop_at_goal),
+            Combine::Sum => self.propagate_as::<false>(task, state, costs, stop_at_goal),
+        }
+    }
+
+    /// [`Exploration::propagate`] for one way of combining (`MAX`: hmax's, else hadd's),
+    /// so that the hot loops test neither.
+    fn propagate_as<const MAX: bool>(
+        &mut self,
+        task: &RelaxedTask,
+        state: &State,
+        costs: &[u64],
+        stop_at_goal: bool,
+    ) -> u64 {
         self.fact_cost.clear();
         self.fact_cost.resize(task.facts, INFINITE);
         self.supporter.clear();
@@ -591,43 +653,25 @@ impl Exploration {
         // straight from a list (there are hundreds, counting complements) instead of the heap.
         let mut initial = std::mem::take(&mut self.initial);
         task.initial_facts_into(state, &mut initial);
+        let mut frontier = self.frontier();
         for &f in &initial {
-            self.fact_cost[f as usize] = 0;
+            frontier.fact_cost[f as usize] = 0;
         }
         // (The artificial goal fact is never among them: only the goal operators add it.)
         for &f in &initial {
-            self.settle(task, f, 0, costs, combine);
+            frontier.settle::<MAX>(task, f, 0, costs);
         }
-        self.initial = initial;
-        while let Some((c, f)) = self.heap.pop() {
-            if c > self.fact_cost[f as usize] {
+        while let Some((c, f)) = frontier.heap.pop() {
+            if c > frontier.fact_cost[f as usize] {
                 continue;
             }
             if stop_at_goal && f == task.goal_fact {
                 break;
             }
-            self.settle(task, f, c, costs, combine);
+            frontier.settle::<MAX>(task, f, c, costs);
         }
+        self.initial = initial;
         self.fact_cost[task.goal_fact as usize]
-    }
-
-    /// Fact `f` has its final cost `c`: count it in the operators that need it and relax the
-    /// effects of those it completes.
-    fn settle(&mut self, task: &RelaxedTask, f: u32, c: u64, costs: &[u64], combine: Combine) {
-        self.work += task.consumers_of(f as usize).len() as u64;
-        for &o in task.consumers_of(f as usize) {
-            let o = o as usize;
-            let op = &mut self.ops[o];
-            op.pre_cost = match combine {
-                Combine::Max => op.pre_cost.max(c),
-                Combine::Sum => op.pre_cost.saturating_add(c),
-            };
-            op.unsatisfied -= 1;
-            if op.unsatisfied == 0 {
-                let v = op.pre_cost.saturating_add(costs[o]);
-                self.relax_effects(task, o, v);
-            }
-        }
     }
 
     /// After the costs of the `changed` operators decreased, brings a completed hmax
@@ -676,12 +720,17 @@ impl Exploration {
 
     /// Offers cost `v` through operator `o` to each of its effects, queueing those it lowers.
     fn relax_effects(&mut self, task: &RelaxedTask, o: usize, v: u64) {
-        for &a in task.adds_of(o) {
-            if v < self.fact_cost[a as usize] {
-                self.fact_cost[a as usize] = v;
-                self.supporter[a as usize] = o as u32;
-                self.heap.push(v, a);
-            }
+        self.frontier().offer(task, o, v);
+    }
+
+    /// The buffers of the hot loops, borrowed apart.
+    fn frontier(&mut self) -> Frontier<'_> {
+        Frontier {
+            fact_cost: &mut self.fact_cost,
+            supporter: &mut self.supporter,
+            ops: &mut self.ops,
+            heap: &mut self.heap,
+            work: &mut self.work,
         }
     }
 
