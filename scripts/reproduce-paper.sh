@@ -131,7 +131,7 @@ for domain in $domains; do
   [ -f "$out/$domain-model/model.json" ] && continue
   p=$(patience_of "$domain"); early=(); [ "$p" != 0 ] && early=(--patience "$p")
   # With two or more cores the seeds train side by side, each on half the threads: libtorch's
-  # ops here are too small to use two threads well, and two one-thread trainings take 1.9x
+  # ops here are too small to use two threads well, and two one-thread trainings take 1.7x
   # less wall time than the same two on two threads one after the other (docs/BENCHMARKS.md,
   # "Training seeds side by side"). One thread gives the same model whatever else runs.
   pids=()
