@@ -134,9 +134,10 @@ for domain in $domains; do
   # ops here are too small to use two threads well, and two one-thread trainings take 1.7x
   # less wall time than the same two on two threads one after the other (docs/BENCHMARKS.md,
   # "Training seeds side by side"). One thread gives the same model whatever else runs.
-  pids=()
+  pids=(); trained=()
   for seed in 0 1; do
     [ -f "$out/$domain-model-s$seed/model.json" ] && continue
+    trained+=($seed)
     train=("$bin/foresight-train" --data "$out/$domain-data" --data "$out/$domain-seq-data" \
       --out "$out/$domain-model-s$seed" --epochs "$epochs" "${early[@]}" --step-size 5000 --seed $seed)
     if [ "$workers" -ge 2 ]; then
@@ -146,16 +147,17 @@ for domain in $domains; do
       "${train[@]}" --threads "$workers"
     fi
   done
-  for pid in "${pids[@]}"; do
-    if ! wait "$pid"; then
+  # The first to fail stops the other at once (the script has no other background jobs).
+  for _ in "${pids[@]}"; do
+    if ! wait -n; then
       kill "${pids[@]}" 2> /dev/null || true
       echo "$domain training failed: $out/$domain-train-s0.log, $out/$domain-train-s1.log" >&2
       exit 1
     fi
   done
-  for seed in 0 1; do
-    if [ -f "$out/$domain-train-s$seed.log" ]; then tail -n 1 "$out/$domain-train-s$seed.log"; fi
-  done
+  if [ ${#pids[@]} -gt 0 ]; then
+    for seed in "${trained[@]}"; do tail -n 1 "$out/$domain-train-s$seed.log"; done
+  fi
   best=$(python3 -c 'import json,sys; print(min(sys.argv[1:], key=lambda d: json.load(open(d + "/model.json"))["metrics"]["val_mae"]))' "$out/$domain-model-s0" "$out/$domain-model-s1")
   cp -r "$best" "$out/$domain-model"
 done
