@@ -30,8 +30,8 @@
 # next task, in the sequence states labelled and in the evaluation, as the authors'
 # evaluation does, docs/RESULTS.md; AUTHORS_PROTOCOL=1 implies it; default 0),
 # PREP_ROBOT_TO_TARGET (1: each preparation ends with the robot where the annealed state has
-# it, `--prep-robot-to-target`: in homes what made preparation pay, docs/RESULTS.md;
-# default 0). The home oracle row also prepares on the exact V_AP (oracle-prep-myopic, beside
+# it, `--prep-robot-to-target`: in homes what made preparation pay, docs/RESULTS.md; or the
+# domains that do so, e.g. "home"; default 0). The home oracle row also prepares on the exact V_AP (oracle-prep-myopic, beside
 # the learned prep-myopic): the oracle costs home tasks in closed form, so that is cheap.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -62,7 +62,16 @@ consume=0; { [ "${CONSUME_SERVED:-0}" = 1 ] || [ "${AUTHORS_PROTOCOL:-0}" = 1 ];
 authors_home=()
 { [ "${PREP_FILL_AND_CLEAN:-0}" = 1 ] || [ "${AUTHORS_PROTOCOL:-0}" = 1 ]; } &&
   filter+=(--prep-fill-and-clean)
-[ "${PREP_ROBOT_TO_TARGET:-0}" = 1 ] && filter+=(--prep-robot-to-target)
+# The domains whose preparations end with the robot at the annealed state's place.
+case ${PREP_ROBOT_TO_TARGET:-0} in
+  0) robot_to_target="" ;;
+  1) robot_to_target="restaurant home" ;;
+  *) robot_to_target=$PREP_ROBOT_TO_TARGET
+     for d in $robot_to_target; do
+       case $d in restaurant|home) ;; *) echo "PREP_ROBOT_TO_TARGET: 0, 1 or domains (restaurant, home), not $d" >&2; exit 2 ;; esac
+     done ;;
+esac
+robot_to_target_of() { [[ " $robot_to_target " == *" $1 "* ]] && echo --prep-robot-to-target || true; }
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 profile=${PROFILE:-release}   # PROFILE=quick-release: no LTO, for trying the script out
@@ -171,7 +180,7 @@ for domain in $domains; do
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$envs" \
     --approaches myopic,anticipatory,prep-myopic,prep-anticipatory --samples "$samples" \
     --prep-steps "$prep_steps" --workers "$workers" "${!src}" "${filter[@]}" \
-    "${!protocol}" --out "$out/$domain-eval" || [ $? -eq 40 ]
+    $(robot_to_target_of "$domain") "${!protocol}" --out "$out/$domain-eval" || [ $? -eq 40 ]
   phase "$domain evaluation"
   # The oracle row, with myopic and learned anticipatory on the same environments, tasks and
   # candidates: the learned planner's share of the oracle's reduction.
@@ -181,7 +190,8 @@ for domain in $domains; do
   "$bin/foresight" eval --domain "$domain" --model "$out/$domain-model" --envs "$oracle_envs" \
     --seq-len "$oracle_seq_len" --approaches "$oracle_approaches" \
     --samples "$oracle_samples" --prep-steps "$prep_steps" --workers "$workers" \
-    "${!src}" "${filter[@]}" "${!protocol}" --out "$out/$domain-oracle" || [ $? -eq 40 ]
+    "${!src}" "${filter[@]}" $(robot_to_target_of "$domain") "${!protocol}" \
+    --out "$out/$domain-oracle" || [ $? -eq 40 ]
   phase "$domain oracle"
 done
 
@@ -194,7 +204,7 @@ section=$(mktemp)
   echo "<!-- reproduce-paper.sh: $domains: begin -->"
   echo "## The protocol, $domains ($(date -u +%Y-%m-%d), \`scripts/reproduce-paper.sh\`)"
   echo
-  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs PATIENCE=$patience SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=${PREP_ROBOT_TO_TARGET:-0} scripts/reproduce-paper.sh\`"
+  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs PATIENCE=$patience SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=\"${PREP_ROBOT_TO_TARGET:-0}\" scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"
