@@ -36,10 +36,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 domains=${DOMAINS:-restaurant home}
-for d in $domains; do
-  case $d in restaurant|home) ;; *) echo "DOMAINS: unknown domain $d (restaurant, home)" >&2; exit 2 ;; esac
-done
-runs() { [[ " $domains " == *" $1 "* ]]; }
+# in_list LIST WORD: whether WORD is one of LIST's space-separated words.
+in_list() { [[ " $1 " == *" $2 "* ]]; }
+# check_domains NAME LIST: exits 2 naming the variable NAME when LIST has a word that is no domain.
+check_domains() {
+  for d in $2; do
+    in_list "restaurant home" "$d" || { echo "$1: unknown domain $d (restaurant, home)" >&2; exit 2; }
+  done
+}
+check_domains DOMAINS "$domains"
+runs() { in_list "$domains" "$1"; }
 envs=${ENVS:-500}
 states=${STATES:-10000}
 epochs=${EPOCHS:-20}
@@ -66,12 +72,9 @@ authors_home=()
 case ${PREP_ROBOT_TO_TARGET:-0} in
   0) robot_to_target="" ;;
   1) robot_to_target="restaurant home" ;;
-  *) robot_to_target=$PREP_ROBOT_TO_TARGET
-     for d in $robot_to_target; do
-       case $d in restaurant|home) ;; *) echo "PREP_ROBOT_TO_TARGET: 0, 1 or domains (restaurant, home), not $d" >&2; exit 2 ;; esac
-     done ;;
+  *) robot_to_target=$PREP_ROBOT_TO_TARGET; check_domains PREP_ROBOT_TO_TARGET "$robot_to_target" ;;
 esac
-robot_to_target_of() { [[ " $robot_to_target " == *" $1 "* ]] && echo --prep-robot-to-target || true; }
+robot_to_target_of() { in_list "$robot_to_target" "$1" && echo --prep-robot-to-target || true; }
 LIBTORCH=$(bash scripts/setup-libtorch.sh)
 export LIBTORCH LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 profile=${PROFILE:-release}   # PROFILE=quick-release: no LTO, for trying the script out
