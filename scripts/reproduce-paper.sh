@@ -19,7 +19,8 @@
 # evaluation's 200 samples and full sequences 20 environments take hours,
 # COST_AWARE_FILTER (1: evaluate with `foresight eval --cost-aware-filter`, about half the
 # evaluation time at some of anticipation's gain, docs/RESULTS.md; default 0: reference.md's
-# filter), AUTHORS_PROTOCOL (1: evaluate restaurants as the authors' code does: one
+# filter), MAX_PLANNED (most filter survivors planned per task, the most promising first,
+# default 20; 0: every survivor, as reference.md's Algorithm 1), AUTHORS_PROTOCOL (1: evaluate restaurants as the authors' code does: one
 # preparation before each sequence, proposals that fill jars and clean dishes, sequences of
 # the authors' task mix, V-hat weighted 5 in the anticipatory score, every jar empty in the
 # initial states; docs/RESULTS.md;
@@ -60,6 +61,16 @@ prep_steps=${PREP_STEPS:-5000}
 oracle_envs=${ORACLE_ENVS:-10}
 oracle_samples=${ORACLE_SAMPLES:-30}
 filter=(); [ "${COST_AWARE_FILTER:-0}" = 1 ] && filter=(--cost-aware-filter)
+# The most promising 20 survivors of the filter planned per task (`foresight eval
+# --max-planned`): on 16 restaurants x 40 tasks, anticipatory planning 3.2x faster at +0.13%
+# cost (831.0 -> 832.1), identical costs on 20 houses (docs/BENCHMARKS.md, "Planned
+# candidates"). 0: every survivor, as in reference.md's Algorithm 1.
+max_planned=${MAX_PLANNED:-20}
+case $max_planned in
+  0) ;;
+  *[!0-9]*|'') echo "MAX_PLANNED: a count of candidates or 0 (all), not $max_planned" >&2; exit 2 ;;
+  *) filter+=(--max-planned "$max_planned") ;;
+esac
 authors_restaurant=()
 [ "${AUTHORS_PROTOCOL:-0}" = 1 ] && authors_restaurant=(--prep-schedule before-sequence
   --sequence-mix authors --future-weight 5 --initial-jars-full 0)
@@ -207,7 +218,7 @@ section=$(mktemp)
   echo "<!-- reproduce-paper.sh: $domains: begin -->"
   echo "## The protocol, $domains ($(date -u +%Y-%m-%d), \`scripts/reproduce-paper.sh\`)"
   echo
-  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs PATIENCE=$patience SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=\"${PREP_ROBOT_TO_TARGET:-0}\" scripts/reproduce-paper.sh\`"
+  echo "Command: \`DOMAINS=\"$domains\" ENVS=$envs STATES=$states EPOCHS=$epochs PATIENCE=$patience SAMPLES=$samples PREP_STEPS=$prep_steps ORACLE_ENVS=$oracle_envs ORACLE_SEQ_LEN=${ORACLE_SEQ_LEN:-10/5} ORACLE_SAMPLES=$oracle_samples COST_AWARE_FILTER=${COST_AWARE_FILTER:-0} MAX_PLANNED=$max_planned AUTHORS_PROTOCOL=${AUTHORS_PROTOCOL:-0} PREP_FILL_AND_CLEAN=${PREP_FILL_AND_CLEAN:-0} CONSUME_SERVED=${CONSUME_SERVED:-0} PREP_ROBOT_TO_TARGET=\"${PREP_ROBOT_TO_TARGET:-0}\" scripts/reproduce-paper.sh\`"
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown); wall time ${elapsed} s."
   echo
   echo "| phase | wall time |"

@@ -165,6 +165,7 @@ fn lazy_evaluation_the_candidate_budget_the_prep_knobs_and_the_goal_heuristic_ar
             args.extend(["--prep-min-gain".into(), "12.5".into()]);
             args.extend(["--prep-max-moved".into(), "3".into()]);
             args.push("--cost-aware-filter".into());
+            args.extend(["--max-planned".into(), "7".into()]);
             args.extend(["--goal-heuristic".into(), "ff-balanced".into()]);
             args.extend(["--prep-schedule".into(), "before-sequence".into()]);
         }
@@ -189,6 +190,12 @@ fn lazy_evaluation_the_candidate_budget_the_prep_knobs_and_the_goal_heuristic_ar
         };
         assert_eq!(summary["planner"]["prep_max_moved"], max_moved);
         assert_eq!(summary["planner"]["cost_aware_filter"], lazy);
+        let max_planned = if lazy {
+            serde_json::json!(7)
+        } else {
+            serde_json::Value::Null
+        };
+        assert_eq!(summary["planner"]["max_planned"], max_planned);
         assert_eq!(summary["planner"]["heuristic"], "Ff");
         // Homes plan goals beyond a task with FF unless told otherwise.
         let goals = if lazy { "FfBalanced" } else { "Ff" };

@@ -205,6 +205,11 @@ pub struct EvalArgs {
     /// filter (any estimated gain).
     #[arg(long)]
     pub cost_aware_filter: bool,
+    /// Most survivors of the filter planned per task, the most promising first (estimated
+    /// V̂ of the perturbed state plus the additions' least cost); default: every survivor,
+    /// as in reference.md's Algorithm 1.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_planned: Option<u64>,
     /// Planner time limit per plan, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub timeout: f64,

@@ -70,6 +70,7 @@ pub fn eval(a: EvalArgs) -> Outcome {
                 samples: a.samples,
                 candidate_expansions: a.candidate_expansions,
                 cost_aware_filter: a.cost_aware_filter,
+                max_planned: a.max_planned.map(|n| n as usize),
                 future_weight: a.future_weight,
                 consume_served: a.consume_served,
                 ..Default::default()

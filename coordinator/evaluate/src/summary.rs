@@ -58,6 +58,8 @@ pub struct PlannerSummary {
     pub candidate_expansions: u64,
     /// Whether candidates must also pay for their additions' least cost to be planned.
     pub cost_aware_filter: bool,
+    /// Most filter survivors planned per task (`None`: all).
+    pub max_planned: Option<usize>,
     /// Expansions a whole preparation goal gets before it goes one object at a time.
     pub whole_goal_expansions: u64,
     /// Estimated gain a preparation needs to be carried out (`None`: any).
@@ -281,6 +283,7 @@ pub fn summarise(o: &EvalOptions, results: &[EnvResult]) -> Summary {
                 closed_form_placements: o.closed_form && o.domain == foresight_schema::Domain::Home,
                 candidate_expansions: o.sequence.anticipatory.candidate_expansions,
                 cost_aware_filter: o.sequence.anticipatory.cost_aware_filter,
+                max_planned: o.sequence.anticipatory.max_planned,
                 whole_goal_expansions: foresight_anticipate::prepare::WHOLE_GOAL_EXPANSIONS,
                 prep_min_gain: o.sequence.prepare.min_gain,
                 prep_max_moved: o.sequence.prepare.max_moved,

@@ -41,6 +41,12 @@ pub struct AnticipatorySettings {
     /// V̂(myopic end).
     #[serde(default)]
     pub cost_aware_filter: bool,
+    /// Most survivors of the filter planned per task: those with the lowest estimated score,
+    /// `future_weight` × V̂(perturbed) + [`least_extra_cost`]; `None`: every survivor, as in
+    /// reference.md's Algorithm 1. The chosen candidate is nearly always among the first few
+    /// (docs/BENCHMARKS.md, "Planned candidates").
+    #[serde(default)]
+    pub max_planned: Option<usize>,
     /// Weight of V̂ in a plan's score, cost + weight × V̂(end state): 1 in reference.md's
     /// Algorithm 1; the authors' restaurant planner uses 5 (`IMPACT_FACTOR`), so that the
     /// expected cost of the next task stands for several tasks to come.
@@ -70,6 +76,7 @@ impl Default for AnticipatorySettings {
             max_added: 2,
             candidate_expansions: CANDIDATE_EXPANSIONS,
             cost_aware_filter: false,
+            max_planned: None,
             future_weight: 1.0,
             consume_served: false,
             seed: 0,
@@ -303,6 +310,28 @@ pub fn candidates(
     out.into_iter().collect()
 }
 
+/// The candidates of `survivors` (index, V̂ of its perturbed state) to plan: the `limit`
+/// with the lowest `weight` × V̂ + [`least_extra_cost`] (ties: the earlier), in the order of
+/// `survivors`, so that a limit they fit under changes nothing; `None`: all of them.
+pub fn most_promising(
+    survivors: &[(usize, f64)],
+    cands: &[Vec<Addition>],
+    weight: f64,
+    limit: Option<usize>,
+) -> Vec<usize> {
+    let mut keep: Vec<usize> = (0..survivors.len()).collect();
+    if let Some(limit) = limit.filter(|&l| l < survivors.len()) {
+        let score = |k: usize| {
+            let (i, v) = survivors[k];
+            weight * v + least_extra_cost(&cands[i])
+        };
+        keep.sort_by(|&a, &b| score(a).total_cmp(&score(b)).then(a.cmp(&b)));
+        keep.truncate(limit);
+        keep.sort_unstable();
+    }
+    keep.into_iter().map(|k| survivors[k].0).collect()
+}
+
 /// Plans task `index` from `state` anticipatorily with `estimator`.
 pub fn plan(
     planning: &mut Planning,
@@ -337,7 +366,7 @@ pub fn plan(
     );
     let scores = estimator.estimate_near(planning, &reference, &batch)?;
     let myopic_estimate = scores[0];
-    let survivors: Vec<usize> = perturbed
+    let survivors: Vec<(usize, f64)> = perturbed
         .iter()
         .zip(&scores[1..])
         .filter(|((i, _), &v)| {
@@ -347,8 +376,14 @@ pub fn plan(
             };
             v + extra < myopic_estimate
         })
-        .map(|((i, _), _)| *i)
+        .map(|((i, _), &v)| (*i, v))
         .collect();
+    let survivors = most_promising(
+        &survivors,
+        &cands,
+        settings.future_weight,
+        settings.max_planned,
+    );
     let task_goal = planning.env.tasks.tasks[index].task.goal.clone();
     let task_id = planning.env.tasks.tasks[index].task.id.clone();
     let mut plans = Vec::new();

@@ -163,6 +163,74 @@ fn the_cost_aware_filter_plans_only_candidates_that_could_pay() {
     );
 }
 
+/// A cap on planned survivors plans at most that many; one they fit under decides exactly as
+/// planning them all, from the same candidates.
+#[test]
+fn a_cap_on_planned_candidates_plans_at_most_that_many() {
+    let mut p = planning(5);
+    let state = states::random_state(&p.env, 9).unwrap();
+    let all = AnticipatorySettings {
+        samples: 60,
+        ..Default::default()
+    };
+    let capped = |k| AnticipatorySettings {
+        max_planned: Some(k),
+        ..all.clone()
+    };
+    let mut capped_below = 0;
+    for index in (0..p.tasks()).step_by(7) {
+        let a = anticipatory::plan(&mut p, &mut AwayFromHome, &state, index, &all).unwrap();
+        let b = anticipatory::plan(&mut p, &mut AwayFromHome, &state, index, &capped(2)).unwrap();
+        assert_eq!(b.candidates, a.candidates, "the same samples");
+        assert!(b.planned <= 2 && b.planned <= a.planned);
+        // The cap only removes candidates: the myopic plan or a planned one, never dearer
+        // than the myopic plan under the estimator.
+        assert!(b.plan.cost as f64 + b.end_estimate <= b.myopic_cost as f64 + b.myopic_estimate);
+        capped_below += usize::from(a.planned > 2);
+        let c = anticipatory::plan(
+            &mut p,
+            &mut AwayFromHome,
+            &state,
+            index,
+            &capped(a.candidates.max(1)),
+        )
+        .unwrap();
+        assert_eq!(
+            (c.planned, &c.added, c.plan.cost),
+            (a.planned, &a.added, a.plan.cost)
+        );
+    }
+    assert!(capped_below > 0, "the cap of 2 bound somewhere");
+}
+
+#[test]
+fn the_most_promising_survivors_are_the_lowest_scores_in_their_order() {
+    let cands = vec![
+        vec![Addition::At(0, 1)],
+        vec![Addition::Water(2)],
+        vec![Addition::At(0, 1), Addition::At(3, 4)],
+        vec![Addition::At(5, 6)],
+    ];
+    // Scores with weight 1: 300 + 200, 400 + 50, 10 + 400, 250 + 200.
+    let survivors = [(0, 300.0), (1, 400.0), (2, 10.0), (3, 250.0)];
+    let pick = |limit| anticipatory::most_promising(&survivors, &cands, 1.0, limit);
+    assert_eq!(pick(None), vec![0, 1, 2, 3]);
+    assert_eq!(pick(Some(4)), vec![0, 1, 2, 3]);
+    // 410 first, then 450 twice: the earlier survivor of the tie.
+    assert_eq!(pick(Some(2)), vec![1, 2]);
+    assert_eq!(pick(Some(3)), vec![1, 2, 3]);
+    // The weight scales V-hat, not the additions' cost: at 0.1, 40 + 50 ranks first.
+    assert_eq!(
+        anticipatory::most_promising(&survivors, &cands, 0.1, Some(1)),
+        vec![1]
+    );
+    assert_eq!(
+        anticipatory::most_promising(&[(0, 100.0), (3, 100.0)], &cands, 1.0, Some(1)),
+        vec![0],
+        "ties: the earlier"
+    );
+}
+
 #[test]
 fn the_oracle_lowers_the_true_cost_now_plus_expected_next() {
     let mut p = planning(8);
