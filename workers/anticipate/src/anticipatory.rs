@@ -2,8 +2,9 @@
 //! augmented tasks τ ∪ p_add — placements of objects found near the robot's path (focused
 //! sampling) and the authors' task-type-specific restaurant candidates — keeping the plan
 //! that minimises plan cost + V̂_AP(end state). Candidates are filtered by scoring their
-//! perturbed end states, all in one batched estimator call; the ends of the plans of the
-//! survivors are scored in a second batched call.
+//! perturbed end states, all in one batched estimator call; the survivors are planned (all of
+//! them, as Algorithm 1 does, or with `max_planned` only the most promising by the score known
+//! before planning) and the ends of their plans scored in a second batched call.
 use crate::estimate::CostEstimator;
 use crate::planning::{Plan, PlanError, Planning};
 use foresight_schema::{Atom, Contents, Environment, Goal, ObjectLocation, State, TaskType};
