@@ -98,7 +98,20 @@ impl CostEstimator for Learned {
                 }
                 _ => {
                     let graph = self.encoded(planning, base)?;
-                    self.kept = Some((base.clone(), self.model.keep_pass(graph)));
+                    match self.kept.as_mut() {
+                        // Usually a state near the kept one (annealing accepting a proposal
+                        // it had scored from another state): a change costs a few rows, a
+                        // fresh pass all of them (a fifth of preparation's products).
+                        Some((kept_state, kept)) if kept.graph().nodes() == graph.nodes() => {
+                            let change = self
+                                .model
+                                .pass_change(kept, graph)
+                                .expect("same node count");
+                            kept.apply(change);
+                            *kept_state = base.clone();
+                        }
+                        _ => self.kept = Some((base.clone(), self.model.keep_pass(graph))),
+                    }
                 }
             }
         }

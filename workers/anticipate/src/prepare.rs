@@ -4,10 +4,10 @@
 //! the prepared one (the whole placement goal at once, else one object at a time).
 use crate::estimate::CostEstimator;
 use crate::planning::{Plan, PlanError, Planning};
+use foresight_planner::FastMap;
 use foresight_schema::{Atom, Contents, Environment, Goal, Location, ObjectLocation, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::collections::HashMap;
 
 /// Knobs of the annealing (defaults as reference.md).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -302,7 +302,9 @@ pub fn prepare(
     let mut accepted = 0;
     // Once the temperature is low, the annealing mostly proposes moves it rejected before
     // from the same state; the estimator is deterministic, so a state is scored once.
-    let mut scored: HashMap<State, f64> = HashMap::new();
+    // (Only looked up, never iterated: the hasher cannot change a result. SipHash was 5%
+    // of home preparation.)
+    let mut scored: FastMap<State, f64> = FastMap::default();
     scored.insert(state.clone(), start_estimate);
     for _ in 0..settings.steps {
         if movable.is_empty() {

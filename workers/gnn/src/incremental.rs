@@ -387,6 +387,44 @@ mod tests {
         }
     }
 
+    /// The dispatched node output (AVX-512 where present) gives the portable body's bits
+    /// for every node of every layer of a generated home's pass.
+    #[test]
+    fn dispatched_node_outputs_equal_the_portable_ones() {
+        use crate::native::{EdgeList, InEdges};
+        let model = random_model(5);
+        let env = foresight_world::home::generate(
+            4,
+            foresight_world::home::HomeSettings { rooms: Some(6) },
+        )
+        .unwrap();
+        let state = foresight_world::states::random_state(&env, 4).unwrap();
+        let graph = encoded(&model, &env, &state);
+        let n = graph.nodes();
+        let in_edges = InEdges::new(n, &graph.targets);
+        let edges = EdgeList {
+            sources: &graph.sources,
+            edge_attr: &graph.edge_attr,
+            in_edges: &in_edges,
+        };
+        let mut checked = 0;
+        model.layers_through(&graph.names, &graph.rest, &edges, |l, p, outputs| {
+            let (w4, o) = model.layer_widths(l);
+            let row = |j: usize| &p[j * w4..(j + 1) * w4];
+            let mut scores = Vec::new();
+            for i in 0..n {
+                let (mut a, mut b) = (vec![0f32; o], vec![0f32; o]);
+                model.node_output(l, i, &edges, row, &mut scores, &mut a);
+                model.node_output_body(l, i, &edges, row, &mut scores, &mut b);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b), "layer {l}, node {i}");
+                assert_eq!(bits(&a), bits(&outputs[i * o..(i + 1) * o]));
+                checked += 1;
+            }
+        });
+        assert_eq!(checked, n * model.layer_count());
+    }
+
     /// A random model written as a directory loads back as the same model.
     #[test]
     fn a_written_random_model_loads_back_the_same() {

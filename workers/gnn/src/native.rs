@@ -123,6 +123,7 @@ impl WeightFile {
 
 /// The dot product in eight interleaved partial sums (a sum in strict order cannot be
 /// vectorised; the attention's scores were a sixth of inference time that way).
+#[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     let mut lanes = [0f32; 8];
     let (a8, b8) = (a.chunks_exact(8), b.chunks_exact(8));
@@ -515,6 +516,44 @@ impl Estimator {
     /// the skip connection, BatchNorm and LeakyReLU. `projections(j)` is node `j`'s row of
     /// this layer's projections.
     pub(crate) fn node_output<'p>(
+        &self,
+        l: usize,
+        i: usize,
+        edges: &EdgeList,
+        projections: impl Fn(usize) -> &'p [f32],
+        scores: &mut Vec<f32>,
+        out: &mut [f32],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: AVX-512F is present (checked above).
+            unsafe { self.node_output_avx512(l, i, edges, projections, scores, out) };
+            return;
+        }
+        self.node_output_body(l, i, edges, projections, scores, out);
+    }
+
+    /// [`Self::node_output`] compiled for AVX-512: the same operations in the same order
+    /// (no fused multiply-adds), so the same bits, with the dot products' eight lanes in
+    /// one register and the row sums sixteen wide (the portable build's SSE was a quarter
+    /// of home preparation's time).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn node_output_avx512<'p>(
+        &self,
+        l: usize,
+        i: usize,
+        edges: &EdgeList,
+        projections: impl Fn(usize) -> &'p [f32],
+        scores: &mut Vec<f32>,
+        out: &mut [f32],
+    ) {
+        self.node_output_body(l, i, edges, projections, scores, out);
+    }
+
+    /// The body of [`Self::node_output`], inlined into each build of it.
+    #[inline(always)]
+    pub(crate) fn node_output_body<'p>(
         &self,
         l: usize,
         i: usize,

@@ -1,4 +1,4 @@
-//! A fast hash for the planner's own keys (states, operator rows: vectors of small
+//! A fast hash for the planner's own keys (and the annealing's scored states) (states, operator rows: vectors of small
 //! integers): multiply-rotate over words. The keys are not attacker-controlled, so SipHash's
 //! protection buys nothing, and it was half of the parameter projection's time.
 use std::collections::{HashMap, HashSet};
@@ -6,7 +6,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 /// Multiply-rotate hashing over 64-bit words.
 #[derive(Default)]
-pub(crate) struct WordHasher(u64);
+pub struct WordHasher(u64);
 
 impl Hasher for WordHasher {
     fn write(&mut self, bytes: &[u8]) {
@@ -31,7 +31,7 @@ impl Hasher for WordHasher {
 }
 
 /// A `HashMap` with [`WordHasher`].
-pub(crate) type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<WordHasher>>;
+pub type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<WordHasher>>;
 
 /// A `HashSet` with [`WordHasher`].
-pub(crate) type FastSet<K> = HashSet<K, BuildHasherDefault<WordHasher>>;
+pub type FastSet<K> = HashSet<K, BuildHasherDefault<WordHasher>>;

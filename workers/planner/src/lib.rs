@@ -21,3 +21,5 @@ mod rows;
 pub mod search;
 pub mod validate;
 pub mod world;
+
+pub use hash::{FastMap, FastSet, WordHasher};

@@ -225,17 +225,20 @@ pub fn canonical_type(id: &str, asset_id: &str) -> Option<String> {
 /// Splits a CamelCase type into lowercase words: `AlarmClock` → `alarm clock`, `TVStand` →
 /// `tv stand`.
 pub fn generic_name(t: &str) -> String {
-    let chars: Vec<char> = t.chars().collect();
-    let mut out = String::new();
-    for (i, &c) in chars.iter().enumerate() {
-        let boundary = i > 0
+    // Every scene graph names every node: walk the characters without collecting them.
+    let mut out = String::with_capacity(t.len() + 4);
+    let mut chars = t.chars().peekable();
+    let mut previous: Option<char> = None;
+    while let Some(c) = chars.next() {
+        let boundary = previous.is_some()
             && c.is_ascii_uppercase()
-            && (chars[i - 1].is_ascii_lowercase()
-                || chars.get(i + 1).is_some_and(|n| n.is_ascii_lowercase()));
+            && (previous.is_some_and(|p| p.is_ascii_lowercase())
+                || chars.peek().is_some_and(|n| n.is_ascii_lowercase()));
         if boundary {
             out.push(' ');
         }
         out.push(c.to_ascii_lowercase());
+        previous = Some(c);
     }
     out
 }
