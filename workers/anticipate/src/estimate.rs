@@ -101,7 +101,7 @@ impl CostEstimator for Learned {
                     match self.kept.as_mut() {
                         // Usually a state near the kept one (annealing accepting a proposal
                         // it had scored from another state): a change costs a few rows, a
-                        // fresh pass all of them (a fifth of preparation's products).
+                        // fresh pass all of them (7.6% of home preparation's samples).
                         Some((kept_state, kept)) if kept.graph().nodes() == graph.nodes() => {
                             let change = self
                                 .model

@@ -1,5 +1,5 @@
-//! A fast hash for the planner's own keys (and the annealing's scored states) (states, operator rows: vectors of small
-//! integers): multiply-rotate over words. The keys are not attacker-controlled, so SipHash's
+//! A fast hash for the planner's own keys (states, operator rows: vectors of small integers)
+//! and preparation's scored states: multiply-rotate over words. The keys are not attacker-controlled, so SipHash's
 //! protection buys nothing, and it was half of the parameter projection's time.
 use std::collections::{HashMap, HashSet};
 use std::hash::{BuildHasherDefault, Hasher};
