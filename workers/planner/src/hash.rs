@@ -1,6 +1,7 @@
 //! A fast hash for the planner's own keys (states, operator rows: vectors of small integers)
-//! and preparation's scored states: multiply-rotate over words. The keys are not attacker-controlled, so SipHash's
-//! protection buys nothing, and it was half of the parameter projection's time.
+//! and preparation's scored states: multiply-rotate over words. The keys are not
+//! attacker-controlled, so SipHash's protection buys nothing, and it was half of the
+//! parameter projection's time.
 use std::collections::{HashMap, HashSet};
 use std::hash::{BuildHasherDefault, Hasher};
 
