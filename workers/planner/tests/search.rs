@@ -490,8 +490,9 @@ fn state_equation_sees_the_hand() {
 
 /// The transport bound sees the trips: two balls at p3 to carry to p0 (7 a step), one at a
 /// time. Optimum 124: four drives of 21 and 40 in picks and drops. LM-cut sees one drive
-/// and the four hand operations (61); the transport bound drives out to the balls once
-/// and carries each back (3 × 21) with the same hand operations, 103.
+/// and the four hand operations (61); the transport bound carries each ball back (2 × 21),
+/// drives out to the first and, from where the first ends, to the second (2 × 21), with the
+/// same hand operations: 124.
 #[test]
 fn transport_bound_counts_each_trip() {
     use foresight_planner::heuristics::transport::TransportLmCut;
@@ -509,7 +510,7 @@ fn transport_bound_counts_each_trip() {
         .evaluate(&init)
         .value;
     assert_eq!(lmcut, Some(61));
-    assert_eq!(transport, Some(103));
+    assert_eq!(transport, Some(124));
 }
 
 /// The structure is checked on the operators, not guessed from names: a teleport that moves a

@@ -116,9 +116,9 @@ fn every_task_is_solvable_with_lazy_weighted_astar() {
     );
 }
 
-/// A* with LM-cut plus the transport bound finds the optimal costs the portfolio finds, on
-/// every task of a restaurant and a home from random states (it is admissible there: a
-/// cost above the optimum, or a plan the portfolio beats, fails).
+/// A* with LM-cut plus the transport bound finds the optimal costs that A* with plain LM-cut
+/// (which knows nothing of it) and the portfolio find, on every task of a restaurant and a
+/// home from random states (it is admissible there: a cost above the optimum fails).
 #[test]
 fn transport_bound_keeps_optimal_costs() {
     use foresight_planner::search::optimal_portfolio;
@@ -133,6 +133,10 @@ fn transport_bound_keeps_optimal_costs() {
         time_limit: Some(Duration::from_secs(60)),
         ..Default::default()
     };
+    let plain = SearchConfig {
+        heuristic: HeuristicKind::Lmcut,
+        ..transport.clone()
+    };
     let envs = [
         restaurant::generate(3, RestaurantSettings::default(), LayoutSource::Procedural).unwrap(),
         home::generate(3, HomeSettings { rooms: Some(4) }).unwrap(),
@@ -146,18 +150,19 @@ fn transport_bound_keeps_optimal_costs() {
                 let goal = planner.goal(env, &t.task.goal).unwrap();
                 let init = planner.search_state(env, &state);
                 let mut costs = Vec::new();
-                for (k, config) in [&transport, &portfolio].into_iter().enumerate() {
-                    let (outcome, _) = if k == 0 {
-                        search(&planner.task, &init, &goal, config)
-                    } else {
+                for (k, config) in [&transport, &portfolio, &plain].into_iter().enumerate() {
+                    let (outcome, _) = if k == 1 {
                         optimal_portfolio(&planner.task, &init, &goal, config)
+                    } else {
+                        search(&planner.task, &init, &goal, config)
                     };
                     match outcome {
                         Outcome::Solved { cost, .. } => costs.push(cost),
                         other => panic!("{}: {other:?}", t.task.id),
                     }
                 }
-                assert_eq!(costs[0], costs[1], "{} from state {seed}", t.task.id);
+                assert_eq!(costs[0], costs[2], "{} from state {seed}", t.task.id);
+                assert_eq!(costs[1], costs[2], "{} from state {seed}", t.task.id);
                 compared += 1;
             }
         }

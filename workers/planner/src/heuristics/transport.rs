@@ -42,6 +42,11 @@ const MAX_EXACT_VISITS: usize = 5;
 const FEW_ITEMS: u32 = 3;
 /// Most visits of one item counted (the rest are left out: admissible, weaker).
 const MAX_VISITS: usize = 16;
+/// Most items whose drives between them are matched exactly; above it, only the drive to
+/// the first one counts.
+const MAX_MATCHED: usize = 12;
+/// Marks a candidate of a need as a group of items ([`Group`]), not one item.
+const GROUP: u32 = 1 << 31;
 
 /// What a grounded operator does to the carrying structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -929,16 +934,25 @@ impl<'g> TransportBound<'g> {
         })
     }
 
-    /// Least transport cost of item `x` visiting `visits` (place, kind) and ending at `end`.
-    fn item_cost(&self, x: u32, visits: &[(u32, Kind)], end: Option<End>) -> u64 {
+    /// Item `x`'s walk through `visits` (place, kind) to `end`: its picks and places, and the
+    /// least drive ending at each place it can visit last.
+    fn item_walk(&self, x: u32, visits: &[(u32, Kind)], end: Option<End>) -> ItemWalk {
         let (p, held) = self.pos[x as usize];
         let done = match end {
             None => true,
             Some(End::At(e)) => e == p && !held,
             Some(End::Away(e)) => e != p && !held,
         };
+        let mut walk = ItemWalk {
+            still: false,
+            hands: 0,
+            lasts: [(NONE, FAR); MAX_EXACT_VISITS],
+            n_lasts: 0,
+            far: 0,
+        };
         if visits.is_empty() && done {
-            return 0;
+            walk.still = true;
+            return walk;
         }
         let mut locs = [0u32; MAX_VISITS];
         let mut n_locs = 0;
@@ -969,16 +983,22 @@ impl<'g> TransportBound<'g> {
             _ => {}
         }
         let locs = &mut locs[..n_locs];
-        let walk = if locs.len() <= MAX_EXACT_VISITS {
-            let mut best = FAR;
-            shortest_walk(self, x, p, locs, 0, 0, end, &mut best);
-            best
+        if locs.is_empty() {
+            walk.lasts[0] = (p, 0);
+            walk.n_lasts = 1;
+        } else if locs.len() <= MAX_EXACT_VISITS {
+            for (k, &l) in locs.iter().enumerate() {
+                walk.lasts[k] = (l, FAR);
+            }
+            walk.n_lasts = locs.len();
+            walks_by_last(self, p, locs, 0, 0, &mut walk.lasts[..walk.n_lasts]);
         } else {
-            locs.iter()
-                .map(|&l| self.d(p, l) + self.finish(x, l, end))
+            walk.far = locs
+                .iter()
+                .map(|&l| self.d(p, l).saturating_add(self.finish(x, l, end)))
                 .max()
-                .unwrap_or(0)
-        };
+                .unwrap_or(0);
+        }
         // A need not met now needs the item picked (to be put or held there); each place
         // it must be put down needs a pick before it.
         let picks = if held {
@@ -987,22 +1007,30 @@ impl<'g> TransportBound<'g> {
             n_places.max(!visits.is_empty() as usize)
         } as u64;
         // Saturating: an item no operator picks (or no drive reaches) costs "far".
-        walk.saturating_add(picks.saturating_mul(self.pick_cost[x as usize]))
+        walk.hands = picks
+            .saturating_mul(self.pick_cost[x as usize])
             .saturating_add((n_places as u64).saturating_mul(self.place_cost[x as usize]))
-            .min(FAR)
+            .min(FAR);
+        walk
     }
 
     /// The least drive from `at` to where item `x` must end.
     fn finish(&self, x: u32, at: u32, end: Option<End>) -> u64 {
+        self.finish_with(x, at, end, |_| 0)
+    }
+
+    /// The least drive from `at` to where item `x` must end (some place `l`), plus `on(l)`
+    /// (the drive on from there to what follows).
+    fn finish_with(&self, x: u32, at: u32, end: Option<End>, on: impl Fn(u32) -> u64) -> u64 {
         let c = self.carrying;
         match end {
-            None => 0,
-            Some(End::At(e)) => self.d(at, e),
+            None => on(at),
+            Some(End::At(e)) => self.d(at, e).saturating_add(on(e)),
             Some(End::Away(e)) => c.items[x as usize]
                 .at
                 .iter()
                 .filter(|&&(l, _)| l != e)
-                .map(|&(l, _)| self.d(at, l))
+                .map(|&(l, _)| self.d(at, l).saturating_add(on(l)))
                 .min()
                 .unwrap_or(FAR),
         }
@@ -1024,10 +1052,14 @@ impl<'g> TransportBound<'g> {
             uses[x as usize] += 1;
         }
         let end = |x: u32| self.end_of[x as usize];
+        // Per need, its candidates: items that could serve elsewhere too, and the group of
+        // those that serve only it (`GROUP | index`), which the drives treat as one item
+        // standing wherever its nearest member is.
+        let mut groups: Vec<Group> = Vec::new();
         let mut candidates: Vec<Vec<u32>> = Vec::with_capacity(self.needs.len());
         for need in &self.needs {
             let mut list = Vec::new();
-            let mut best_single = (FAR, NONE);
+            let mut members = Vec::new();
             for x in items_of(&need.items) {
                 if self.pick_cost[x as usize] >= FAR || self.place_cost[x as usize] >= FAR {
                     continue;
@@ -1037,14 +1069,12 @@ impl<'g> TransportBound<'g> {
                 } else {
                     let mut single = Vec::new();
                     self.visits_for(need, x, state, &mut single);
-                    let cost = self.item_cost(x, &single, None);
-                    if cost < best_single.0 {
-                        best_single = (cost, x);
-                    }
+                    members.push((x, self.item_walk(x, &single, end(x))));
                 }
             }
-            if best_single.1 != NONE {
-                list.push(best_single.1);
+            if !members.is_empty() {
+                list.push(GROUP | groups.len() as u32);
+                groups.push(self.group(members));
             }
             candidates.push(list);
         }
@@ -1086,19 +1116,10 @@ impl<'g> TransportBound<'g> {
         if claimed.iter().all(|&w| w == 0) {
             return 0;
         }
-        // Before the first pick of a claimed item (unless one is in hand) the robot drives to
-        // it, holding nothing the bound counts.
-        let first_leg = if items_of(claimed).any(|x| self.pos[x as usize].1) {
-            0
-        } else {
-            items_of(claimed)
-                .map(|x| self.d(robot, self.pos[x as usize].0))
-                .min()
-                .unwrap_or(0)
-        };
         let mut involved: Vec<u32> = active
             .iter()
             .flat_map(|&k| candidates[k].iter().copied())
+            .filter(|&x| x & GROUP == 0)
             .chain(self.ends.iter().map(|&(x, _)| x))
             .collect();
         involved.sort_unstable();
@@ -1107,46 +1128,167 @@ impl<'g> TransportBound<'g> {
         let mut best = FAR;
         let problem = Assignment {
             state,
+            robot,
             active: &active,
             candidates: &candidates,
             involved: &involved,
+            groups: &groups,
             end: &end,
         };
-        self.assign(&problem, 0, &mut visits, &mut best);
+        let mut scratch = Drives::default();
+        self.assign(&problem, 0, &mut visits, &mut scratch, &mut best);
         // Nothing reachable (or no item can be moved): leave it to LM-cut.
-        if best >= FAR || first_leg >= FAR {
+        if best >= FAR {
             return 0;
         }
-        best + first_leg
+        best
+    }
+
+    /// The group of interchangeable items `members` (each with its walk).
+    fn group(&self, members: Vec<(u32, ItemWalk)>) -> Group {
+        let n = self.carrying.n_locs;
+        let near = (0..n as u32)
+            .map(|l| {
+                members
+                    .iter()
+                    .map(|&(y, _)| self.d(l, self.pos[y as usize].0))
+                    .min()
+                    .unwrap_or(FAR)
+            })
+            .collect();
+        let floor = members
+            .iter()
+            .map(|(y, w)| w.cost_to(self, *y, self.end_of[*y as usize], |_| 0))
+            .min()
+            .unwrap_or(FAR);
+        Group {
+            members,
+            near,
+            floor,
+        }
     }
 
     /// Cheapest assignment of needs `a.active[k..]` to their candidates, given `visits` so
-    /// far; keeps the least total in `best`.
+    /// far (and the groups chosen, in `scratch.chosen`); keeps the least total in `best`.
     fn assign(
         &self,
         a: &Assignment<'_>,
         k: usize,
         visits: &mut [Vec<(u32, Kind)>],
+        scratch: &mut Drives,
         best: &mut u64,
     ) {
         if k == a.active.len() {
+            // Each item's own walk, picks and places: a floor under the total with the
+            // drives between items, so an assignment already dearer is dropped here.
+            scratch.movers.clear();
             let mut total = 0u64;
+            for &g in &scratch.chosen {
+                total = total.saturating_add(a.groups[g as usize].floor);
+                scratch.movers.push(Mover::Group(g));
+            }
             for &x in a.involved {
-                total = total.saturating_add(self.item_cost(x, &visits[x as usize], (a.end)(x)));
                 if total >= *best {
                     return;
                 }
+                let end = (a.end)(x);
+                let walk = self.item_walk(x, &visits[x as usize], end);
+                total = total.saturating_add(walk.cost_to(self, x, end, |_| 0));
+                if !walk.still {
+                    scratch.movers.push(Mover::Item(x, walk));
+                }
             }
-            *best = (*best).min(total);
+            if total >= *best {
+                return;
+            }
+            let value = self.with_drives(a.robot, a.groups, scratch, total);
+            *best = (*best).min(value);
             return;
         }
         let need = &self.needs[a.active[k]];
         for &x in &a.candidates[a.active[k]] {
+            if x & GROUP != 0 {
+                scratch.chosen.push(x & !GROUP);
+                self.assign(a, k + 1, visits, scratch, best);
+                scratch.chosen.pop();
+                continue;
+            }
             let before = visits[x as usize].len();
             self.visits_for(need, x, a.state, &mut visits[x as usize]);
-            self.assign(a, k + 1, visits, best);
+            self.assign(a, k + 1, visits, scratch, best);
             visits[x as usize].truncate(before);
         }
+    }
+
+    /// The drive from `l` to mover `m`'s place (a group's nearest member's).
+    fn arrive(&self, groups: &[Group], m: &Mover, l: u32) -> u64 {
+        match *m {
+            Mover::Item(x, _) => self.d(l, self.pos[x as usize].0),
+            Mover::Group(g) => groups[g as usize].near[l as usize],
+        }
+    }
+
+    /// Mover `m`'s walk, picks and places, then the drive on to `next`'s place (none: the
+    /// robot's last place); a group's least over its members.
+    fn depart(&self, groups: &[Group], m: &Mover, next: Option<&Mover>) -> u64 {
+        let one = |y: u32, w: &ItemWalk| {
+            let end = self.end_of[y as usize];
+            match next {
+                None => w.cost_to(self, y, end, |_| 0),
+                Some(n) => w.cost_to(self, y, end, |l| self.arrive(groups, n, l)),
+            }
+        };
+        match m {
+            Mover::Item(x, w) => one(*x, w),
+            Mover::Group(g) => groups[*g as usize]
+                .members
+                .iter()
+                .map(|(y, w)| one(*y, w))
+                .min()
+                .unwrap_or(FAR),
+        }
+    }
+
+    /// The movers' walks (`total`; the movers in `d.movers`) plus the drives between them
+    /// with nothing the bound counts in hand. The robot carries one item at a time, so the
+    /// walks' stretches of driving are disjoint, and the rest of its driving balances: it
+    /// leaves the robot's start and each place an item's walk ends, and reaches each place
+    /// an item is picked from, or the robot's last place (free). Its least cost is an
+    /// assignment of departures to arrivals: the start to the first item picked (the robot
+    /// drives there before any), each item's end to some item's place or the robot's last
+    /// place, where an item's walk ends chosen with what follows it. An item put down on
+    /// the way and picked up again leaves and reaches the same place: the two cancel. A
+    /// group's entries are its members' least, so never above the member a plan uses.
+    fn with_drives(&self, robot: u32, groups: &[Group], d: &mut Drives, total: u64) -> u64 {
+        let n = d.movers.len();
+        if n == 0 {
+            return total;
+        }
+        if n > MAX_MATCHED {
+            let first = d
+                .movers
+                .iter()
+                .map(|m| self.arrive(groups, m, robot))
+                .min()
+                .unwrap_or(0);
+            return total.saturating_add(first).min(FAR);
+        }
+        let size = n + 1;
+        d.cost.clear();
+        d.cost.resize(size * size, FAR);
+        // Row 0 is the robot's start (never straight to its last place: an item waits),
+        // row i + 1 mover i; column j < n mover j's place, column n the robot's last place.
+        for (j, m) in d.movers.iter().enumerate() {
+            d.cost[j] = self.arrive(groups, m, robot);
+        }
+        for (i, m) in d.movers.iter().enumerate() {
+            let row = (i + 1) * size;
+            for (j, next) in d.movers.iter().enumerate() {
+                d.cost[row + j] = self.depart(groups, m, Some(next));
+            }
+            d.cost[row + n] = self.depart(groups, m, None);
+        }
+        min_matching(size, &d.cost, &mut d.work).max(total)
     }
 
     /// The larger of `lm` (LM-cut's value for `state`, whose cuts `lmcut` filed under
@@ -1223,9 +1365,11 @@ impl<'g> TransportBound<'g> {
 /// items, every item whose cost counts, and where the goal leaves each item.
 struct Assignment<'a> {
     state: &'a State,
+    robot: u32,
     active: &'a [usize],
     candidates: &'a [Vec<u32>],
     involved: &'a [u32],
+    groups: &'a [Group],
     end: &'a dyn Fn(u32) -> Option<End>,
 }
 
@@ -1347,41 +1491,170 @@ fn items_of(bits: &[u64]) -> impl Iterator<Item = u32> + '_ {
     })
 }
 
-/// Shortest walk of item `x` from `at` through `locs[k..]` in any order, then to where it
-/// must end, given `sofar`; keeps the least in `best`.
-#[allow(clippy::too_many_arguments)]
-fn shortest_walk(
+/// The least drive from `at` through `locs[k..]` in any order, given `sofar`, kept per last
+/// place in `out` (one entry per place, filled with `FAR`).
+fn walks_by_last(
     t: &TransportBound<'_>,
-    x: u32,
     at: u32,
     locs: &mut [u32],
     k: usize,
     sofar: u64,
-    end: Option<End>,
-    best: &mut u64,
+    out: &mut [(u32, u64)],
 ) {
-    if sofar >= *best {
-        return;
-    }
     if k == locs.len() {
-        *best = (*best).min(sofar.saturating_add(t.finish(x, at, end)));
+        if let Some(e) = out.iter_mut().find(|e| e.0 == at) {
+            e.1 = e.1.min(sofar);
+        }
         return;
     }
     for i in k..locs.len() {
         locs.swap(k, i);
         let next = locs[k];
-        let step = t.d(at, next);
-        shortest_walk(
+        walks_by_last(
             t,
-            x,
             next,
             locs,
             k + 1,
-            sofar.saturating_add(step),
-            end,
-            best,
+            sofar.saturating_add(t.d(at, next)),
+            out,
         );
         locs.swap(k, i);
+    }
+}
+
+/// One item's walk for the bound: what its picks and places cost, and its least drive
+/// through its places per place visited last (or a single detour's, `far`, where it has too
+/// many places to order exactly).
+#[derive(Debug, Clone, Copy)]
+struct ItemWalk {
+    /// Nothing to do: already where it must end, no need left.
+    still: bool,
+    hands: u64,
+    lasts: [(u32, u64); MAX_EXACT_VISITS],
+    n_lasts: usize,
+    far: u64,
+}
+
+impl ItemWalk {
+    /// The least cost of the walk ending where item `x` must (`end`), at some place `l`,
+    /// plus `on(l)` (the drive on to what follows).
+    fn cost_to(
+        &self,
+        t: &TransportBound<'_>,
+        x: u32,
+        end: Option<End>,
+        on: impl Fn(u32) -> u64,
+    ) -> u64 {
+        if self.still {
+            return 0;
+        }
+        let drive = if self.n_lasts == 0 {
+            // The detour bound has no last place: the drive on counts nothing (weaker).
+            self.far
+        } else {
+            self.lasts[..self.n_lasts]
+                .iter()
+                .map(|&(l, w)| w.saturating_add(t.finish_with(x, l, end, &on)))
+                .min()
+                .unwrap_or(FAR)
+        };
+        drive.saturating_add(self.hands).min(FAR)
+    }
+}
+
+/// Items that serve one need only, each as good as another there: what the drives see of
+/// them is their nearest member from each place, and their members' least walks.
+struct Group {
+    members: Vec<(u32, ItemWalk)>,
+    /// Per location, the drive to the nearest member.
+    near: Vec<u64>,
+    /// The least of the members' walks with picks and places.
+    floor: u64,
+}
+
+/// An item the bound moves, or a group of which one member moves.
+enum Mover {
+    Item(u32, ItemWalk),
+    Group(u32),
+}
+
+/// Buffers of [`TransportBound::with_drives`], reused across an evaluation's assignments.
+#[derive(Default)]
+struct Drives {
+    movers: Vec<Mover>,
+    /// The groups chosen so far by the assignment.
+    chosen: Vec<u32>,
+    cost: Vec<u64>,
+    work: Vec<i64>,
+}
+
+/// The least total of a perfect matching of rows to columns in the square `size` x `size`
+/// matrix `cost` (row-major; `FAR` where a pair is not allowed), `FAR` if none is finite.
+/// The shortest-augmenting-path method with row and column potentials, O(size³).
+fn min_matching(size: usize, cost: &[u64], work: &mut Vec<i64>) -> u64 {
+    // Entries above any finite total stand for "not allowed" without overflowing.
+    const BIG: i64 = 1 << 40;
+    let at = |i: usize, j: usize| cost[i * size + j].min(BIG as u64) as i64;
+    let n = size + 1;
+    work.clear();
+    work.resize(6 * n, 0);
+    let (row_pot, rest) = work.split_at_mut(n);
+    let (col_pot, rest) = rest.split_at_mut(n);
+    let (slack, rest) = rest.split_at_mut(n);
+    let (row_of, rest) = rest.split_at_mut(n);
+    let (way, used) = rest.split_at_mut(n);
+    // Columns and rows are numbered from 1; column 0 is the free row being placed.
+    for i in 1..n {
+        row_of[0] = i as i64;
+        let mut col = 0usize;
+        slack.fill(i64::MAX);
+        used.fill(0);
+        loop {
+            used[col] = 1;
+            let r = row_of[col] as usize;
+            let mut delta = i64::MAX;
+            let mut next = 0usize;
+            for j in 1..n {
+                if used[j] != 0 {
+                    continue;
+                }
+                let reduced = at(r - 1, j - 1) - row_pot[r] - col_pot[j];
+                if reduced < slack[j] {
+                    slack[j] = reduced;
+                    way[j] = col as i64;
+                }
+                if slack[j] < delta {
+                    delta = slack[j];
+                    next = j;
+                }
+            }
+            for j in 0..n {
+                if used[j] != 0 {
+                    row_pot[row_of[j] as usize] += delta;
+                    col_pot[j] -= delta;
+                } else {
+                    slack[j] -= delta;
+                }
+            }
+            col = next;
+            if row_of[col] == 0 {
+                break;
+            }
+        }
+        loop {
+            let prev = way[col] as usize;
+            row_of[col] = row_of[prev];
+            col = prev;
+            if col == 0 {
+                break;
+            }
+        }
+    }
+    let total: i64 = (1..n).map(|j| at(row_of[j] as usize - 1, j - 1)).sum();
+    if total >= BIG {
+        FAR
+    } else {
+        total as u64
     }
 }
 
@@ -1481,5 +1754,44 @@ impl Heuristic for TransportLmCut<'_> {
     /// `h - cost` holds for it too).
     fn successor_bound(&self, op: u32, cost: u64, h: u64) -> u64 {
         self.lmcut.successor_bound(op, cost, h)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{min_matching, FAR};
+    use proptest::prelude::*;
+
+    /// The least perfect matching by trying every permutation.
+    fn by_permutations(size: usize, cost: &[u64]) -> u64 {
+        fn go(size: usize, cost: &[u64], row: usize, used: &mut [bool], sofar: u64) -> u64 {
+            if row == size {
+                return sofar;
+            }
+            let mut best = FAR;
+            for col in 0..size {
+                let c = cost[row * size + col];
+                if !used[col] && c < FAR {
+                    used[col] = true;
+                    best = best.min(go(size, cost, row + 1, used, sofar + c));
+                    used[col] = false;
+                }
+            }
+            best
+        }
+        go(size, cost, 0, &mut vec![false; size], 0)
+    }
+
+    proptest! {
+        /// The potentials method finds the least matching, with pairs not allowed among them
+        /// (and `FAR` where every matching uses one).
+        #[test]
+        fn matching_is_least(size in 1usize..7, entries in proptest::collection::vec(0u64..60, 49), banned in proptest::collection::vec(any::<bool>(), 49), ban in any::<bool>()) {
+            let cost: Vec<u64> = (0..size * size)
+                .map(|k| if ban && banned[k] && k % 3 == 0 { FAR } else { entries[k] })
+                .collect();
+            let mut work = Vec::new();
+            prop_assert_eq!(min_matching(size, &cost, &mut work), by_permutations(size, &cost));
+        }
     }
 }
