@@ -513,6 +513,31 @@ fn transport_bound_counts_each_trip() {
     assert_eq!(transport, Some(124));
 }
 
+/// The goal's own literals on an item send it where they are brought about: b0 at p2 must
+/// stay there but be painted, and only the studio (p0) paints, in hand. Optimum 67: out to
+/// p2 (14), pick (10), to the studio and back (28), paint (5), drop (10). LM-cut sees b0 at
+/// p2 already, a drive and a pick and paints it at the robot's start (29); the transport
+/// bound carries it to the studio and back.
+#[test]
+fn transport_bound_follows_the_goals_literals() {
+    use foresight_planner::heuristics::transport::TransportLmCut;
+    use foresight_planner::heuristics::Heuristic;
+    let p = problem(3, &[2], "(and (free) (at b0 p2) (painted b0))");
+    let (task, init, goal) = grounded(&p);
+    assert_eq!(optimum(&task, &init, &goal), Some(67));
+    let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
+    let lmcut = HeuristicKind::Lmcut
+        .build(relaxed.clone())
+        .evaluate(&init)
+        .value;
+    let transport = TransportLmCut::new(relaxed, &task, &goal)
+        .expect("the carry domain carries")
+        .evaluate(&init)
+        .value;
+    assert_eq!(lmcut, Some(29));
+    assert_eq!(transport, Some(67));
+}
+
 /// The structure is checked on the operators, not guessed from names: a teleport that moves a
 /// ball without the robot, or a second hand, and there is no transport bound.
 #[test]

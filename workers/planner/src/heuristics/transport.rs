@@ -440,6 +440,11 @@ pub(crate) struct TransportBound<'g> {
     ends: Vec<(u32, End)>,
     /// The same, by item.
     end_of: Vec<Option<End>>,
+    /// Where the goal is one conjunction: places items must visit for the goal's own
+    /// literals on them (`painted b0`, `filled cup coffee`), as (item, goal literal,
+    /// condition): while the literal is unmet and the condition too, the item visits the
+    /// condition's place (module docs).
+    goal_conds: Vec<(u32, (u32, bool), Cond)>,
     /// Where the goal has several clauses: for each container every clause puts an item at,
     /// the need of some item of theirs there (at the end, so some time).
     goal_needs: Vec<Need>,
@@ -558,6 +563,10 @@ impl<'g> TransportBound<'g> {
         for &(x, e) in &ends {
             end_of[x as usize] = Some(e);
         }
+        let goal_conds = match goal.clauses.as_slice() {
+            [(pos, neg)] => goal_conditions(ground, carrying, pos, neg),
+            _ => Vec::new(),
+        };
         let words = carrying.items.len().div_ceil(64);
         let mut goal_needs: Vec<Need> = Vec::new();
         if goal.clauses.len() > 1 {
@@ -606,6 +615,7 @@ impl<'g> TransportBound<'g> {
             claim,
             end_of,
             ends,
+            goal_conds,
             goal_needs,
             free_goal,
             words,
@@ -897,16 +907,28 @@ impl<'g> TransportBound<'g> {
         classes
     }
 
-    /// The visits of item `x` that serving `need` takes: the need's place, and where its
-    /// unmet conditions are brought about.
+    /// The visits of item `x` that serving `need` takes: where its unmet conditions are
+    /// brought about, and the need's place, unless `x` is there now and no condition takes
+    /// it away (then what is missing may come to it: a jar at the machine filled where it
+    /// stands, by pouring, and `x` need not move).
     fn visits_for(&self, need: &Need, x: u32, state: &State, out: &mut Vec<(u32, Kind)>) {
-        out.push((need.loc, need.kind));
+        let before = out.len();
         for cond in need.conds.iter().filter(|c| c.item == x) {
             if test(state, cond.atom) != cond.positive {
                 if let Some(v) = cond.visit {
                     out.push(v);
                 }
             }
+        }
+        let (l, held) = self.pos[x as usize];
+        let there = l == need.loc
+            && match need.kind {
+                Kind::At => !held,
+                Kind::Held => held,
+                Kind::Either => true,
+            };
+        if out.len() > before || !there {
+            out.push((need.loc, need.kind));
         }
     }
 
@@ -1051,6 +1073,20 @@ impl<'g> TransportBound<'g> {
         for &(x, _) in &self.ends {
             uses[x as usize] += 1;
         }
+        // The visits the goal's own literals on items take, in this state.
+        let mut visits: Vec<Vec<(u32, Kind)>> = vec![Vec::new(); n_items];
+        for &(x, (g, positive), cond) in &self.goal_conds {
+            if test(state, g) != positive && test(state, cond.atom) != cond.positive {
+                if let Some(v) = cond.visit {
+                    if !visits[x as usize].contains(&v) {
+                        if visits[x as usize].is_empty() {
+                            uses[x as usize] += 1;
+                        }
+                        visits[x as usize].push(v);
+                    }
+                }
+            }
+        }
         let end = |x: u32| self.end_of[x as usize];
         // Per need, its candidates: items that could serve elsewhere too, and the group of
         // those that serve only it (`GROUP | index`), which the drives treat as one item
@@ -1113,6 +1149,11 @@ impl<'g> TransportBound<'g> {
                 claimed[x as usize / 64] |= 1 << (x % 64);
             }
         }
+        for (x, v) in visits.iter().enumerate() {
+            if !v.is_empty() {
+                claimed[x / 64] |= 1 << (x % 64);
+            }
+        }
         if claimed.iter().all(|&w| w == 0) {
             return 0;
         }
@@ -1121,10 +1162,10 @@ impl<'g> TransportBound<'g> {
             .flat_map(|&k| candidates[k].iter().copied())
             .filter(|&x| x & GROUP == 0)
             .chain(self.ends.iter().map(|&(x, _)| x))
+            .chain((0..n_items as u32).filter(|&x| !visits[x as usize].is_empty()))
             .collect();
         involved.sort_unstable();
         involved.dedup();
-        let mut visits: Vec<Vec<(u32, Kind)>> = vec![Vec::new(); n_items];
         let mut best = FAR;
         let problem = Assignment {
             state,
@@ -1396,6 +1437,90 @@ fn common_place(ground: &GroundTask, c: &Carrying, x: u32, ops: &[u32]) -> Optio
         }
     }
     common
+}
+
+/// The places the goal's own literals on items make them visit (`TransportBound::goal_conds`):
+/// for each literal on one item (its atom names the item and no other item or place), the
+/// place where every operator bringing it about needs the item, and, for each literal on
+/// the item that all of those operators need, the place where every operator bringing
+/// *that* about needs it (a cup to be filled with coffee must be clean first, and only the
+/// dishwasher cleans). Each is a landmark while unmet: some operator of the set occurs.
+fn goal_conditions(
+    ground: &GroundTask,
+    c: &Carrying,
+    pos: &[u32],
+    neg: &[u32],
+) -> Vec<(u32, (u32, bool), Cond)> {
+    let index = ground.index();
+    let places: Vec<u32> = c
+        .robot_atoms
+        .iter()
+        .filter_map(|&a| ground.atoms[a as usize].1.first().copied())
+        .collect();
+    let is_item_or_place = |o: u32| c.items.iter().any(|i| i.object == o) || places.contains(&o);
+    let own_item = |a: u32| -> Option<u32> {
+        if c.atom_role[a as usize] != AtomRole::Other {
+            return None;
+        }
+        let args = &ground.atoms[a as usize].1;
+        let x = c.items.iter().position(|i| args.contains(&i.object))? as u32;
+        let object = c.items[x as usize].object;
+        args.iter()
+            .all(|&o| o == object || !is_item_or_place(o))
+            .then_some(x)
+    };
+    let bringers = |a: u32, positive: bool| {
+        if positive {
+            index.adders.get(a as usize)
+        } else {
+            index.deleters.get(a as usize)
+        }
+    };
+    let mut out = Vec::new();
+    let literals = pos
+        .iter()
+        .map(|&a| (a, true))
+        .chain(neg.iter().map(|&a| (a, false)));
+    for (g, positive) in literals {
+        let Some(x) = own_item(g) else { continue };
+        let ops = bringers(g, positive);
+        if ops.is_empty() {
+            continue;
+        }
+        let cond = |atom: u32, positive: bool| Cond {
+            item: x,
+            atom,
+            positive,
+            visit: common_place(ground, c, x, bringers(atom, positive)),
+        };
+        let first = cond(g, positive);
+        if first.visit.is_some() {
+            out.push((x, (g, positive), first));
+        }
+        // The literals on `x` every bringer needs.
+        let mut shared: Option<Vec<(u32, bool)>> = None;
+        for &o in ops {
+            let op = &ground.operators[o as usize];
+            let mine: Vec<(u32, bool)> = op
+                .pre_pos()
+                .iter()
+                .map(|&a| (a, true))
+                .chain(op.pre_neg().iter().map(|&a| (a, false)))
+                .filter(|&(a, _)| own_item(a) == Some(x))
+                .collect();
+            match &mut shared {
+                None => shared = Some(mine),
+                Some(kept) => kept.retain(|l| mine.contains(l)),
+            }
+        }
+        for (a, p) in shared.unwrap_or_default() {
+            let second = cond(a, p);
+            if second.visit.is_some() {
+                out.push((x, (g, positive), second));
+            }
+        }
+    }
+    out
 }
 
 /// Leaves out the needs that another need at the same place implies (its items a subset,
