@@ -14,7 +14,7 @@ use proptest::prelude::*;
 const DOMAIN: &str = "(define (domain carry)
   (:requirements :strips :typing :negative-preconditions :equality :action-costs)
   (:types place ball - object)
-  (:predicates (robot ?p - place) (at ?b - ball ?p - place) (held ?b - ball) (free) (painted ?b - ball) (studio ?p - place))
+  (:predicates (robot ?p - place) (at ?b - ball ?p - place) (held ?b - ball) (free) (painted ?b - ball) (studio ?p - place) (dirty ?b - ball) (sink ?p - place))
   (:functions (d ?a ?b - place) - number (total-cost) - number)
   (:action go :parameters (?a ?b - place) :precondition (and (robot ?a) (not (= ?a ?b)))
     :effect (and (not (robot ?a)) (robot ?b) (increase (total-cost) (d ?a ?b))))
@@ -22,13 +22,16 @@ const DOMAIN: &str = "(define (domain carry)
     :effect (and (held ?x) (not (at ?x ?p)) (not (free)) (increase (total-cost) 10)))
   (:action drop :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (held ?x))
     :effect (and (at ?x ?p) (not (held ?x)) (free) (increase (total-cost) 10)))
-  (:action paint :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (studio ?p) (held ?x) (not (painted ?x)))
-    :effect (and (painted ?x) (increase (total-cost) 5))))";
+  (:action paint :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (studio ?p) (held ?x) (not (painted ?x)) (not (dirty ?x)))
+    :effect (and (painted ?x) (increase (total-cost) 5)))
+  (:action wash :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (sink ?p) (at ?x ?p) (dirty ?x))
+    :effect (and (not (dirty ?x)) (increase (total-cost) 3))))";
 
-/// A line of `n` places with distance 7·|i−j|, balls at given places, a goal, a studio at 0.
+/// A line of `n` places with distance 7·|i−j|, balls at given places, a goal, a studio at 0
+/// and a sink at the last place (no ball dirty).
 fn problem(n: usize, balls: &[usize], goal: &str) -> String {
     let places: Vec<String> = (0..n).map(|i| format!("p{i}")).collect();
-    let mut init = String::from("(robot p0) (free) (studio p0)");
+    let mut init = format!("(robot p0) (free) (studio p0) (sink p{})", n - 1);
     for (k, &b) in balls.iter().enumerate() {
         init.push_str(&format!(" (at b{k} p{b})"));
     }
@@ -386,7 +389,7 @@ proptest! {
     /// of several clauses. The weights come from the walk's first state, so the later states
     /// check that they stay admissible where they no longer fit.
     #[test]
-    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..4, walk in proptest::collection::vec(0usize..64, 1..10)) {
+    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..5, walk in proptest::collection::vec(0usize..64, 1..10)) {
         use foresight_planner::heuristics::opcount::{OperatorCounting, StateEquationLmCut};
         use foresight_planner::heuristics::transport::TransportLmCut;
         use foresight_planner::heuristics::Heuristic;
@@ -398,7 +401,9 @@ proptest! {
             // Some ball at the target, or b0 painted.
             2 => problem(n, &placed, &format!("(and (free) (or (exists (?b - ball) (at ?b p{})) (painted b0)))", targets[0] % n)),
             // Some ball at the target, painted (a clause per ball, each at the same place).
-            _ => problem(n, &placed, &format!("(and (free) (exists (?b - ball) (and (at ?b p{}) (painted ?b))))", targets[0] % n)),
+            3 => problem(n, &placed, &format!("(and (free) (exists (?b - ball) (and (at ?b p{}) (painted ?b))))", targets[0] % n)),
+            // b0 dirty, to be painted (washed at the sink first) and left at the target.
+            _ => problem(n, &placed, &format!("(and (free) (at b0 p{}) (painted b0))", targets[0] % n)).replacen("(free)", "(free) (dirty b0)", 1),
         };
         let (task, init, goal) = grounded(&ptext);
         let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
@@ -692,8 +697,9 @@ fn relaxed_task_has_complements_for_negated_atoms() {
     let mut task = GroundTask::new(&domain, &p).unwrap();
     let goal = task.goal(&p.goal).unwrap();
     let relaxed = RelaxedTask::new(&task, &goal);
-    // `painted b0` occurs negated in paint's precondition and in the goal: one complement.
-    assert_eq!(relaxed.complements.len(), 1);
+    // `painted b0` occurs negated in paint's precondition and in the goal, `dirty b0` in
+    // paint's precondition: two complements.
+    assert_eq!(relaxed.complements.len(), 2);
 }
 
 /// Clearing a place of many balls: FF counts one pick per ball and no drop (the hand stays

@@ -972,7 +972,18 @@ impl<'g> TransportBound<'g> {
             n_lasts: 0,
             far: 0,
         };
-        if visits.is_empty() && done {
+        // A visit where the item is now, as the visit wants it, is made already (a dirty cup
+        // at the dishwasher is washed where it stands): no drive, pick or put-down for it.
+        let pending = |&&(l, kind): &&(u32, Kind)| {
+            !(l == p
+                && match kind {
+                    Kind::At => !held,
+                    Kind::Held => held,
+                    Kind::Either => true,
+                })
+        };
+        let any_pending = visits.iter().any(|v| pending(&v));
+        if !any_pending && done {
             walk.still = true;
             return walk;
         }
@@ -980,7 +991,7 @@ impl<'g> TransportBound<'g> {
         let mut n_locs = 0;
         let mut places = [0u32; MAX_VISITS + 1];
         let mut n_places = 0;
-        for &(l, kind) in visits.iter().take(MAX_VISITS) {
+        for &(l, kind) in visits.iter().filter(pending).take(MAX_VISITS) {
             if !locs[..n_locs].contains(&l) {
                 locs[n_locs] = l;
                 n_locs += 1;
@@ -994,7 +1005,7 @@ impl<'g> TransportBound<'g> {
         if self.free_goal
             && end.is_none()
             && n_places == 0
-            && visits.iter().any(|&(_, k)| k == Kind::Held)
+            && visits.iter().filter(pending).any(|&(_, k)| k == Kind::Held)
         {
             n_places = 1;
         }
@@ -1026,7 +1037,7 @@ impl<'g> TransportBound<'g> {
         let picks = if held {
             n_places.saturating_sub(1)
         } else {
-            n_places.max(!visits.is_empty() as usize)
+            n_places.max(any_pending as usize)
         } as u64;
         // Saturating: an item no operator picks (or no drive reaches) costs "far".
         walk.hands = picks
