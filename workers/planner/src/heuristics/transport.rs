@@ -8,13 +8,20 @@
 //! holds one at a time. So if item `x` must be at places `v₁…vₖ` some time from now and end
 //! at `e`, the robot drives at least the shortest walk from where `x` is through every `vᵢ`
 //! to `e` *while holding `x`*, and those stretches are disjoint across items; `x` is also
-//! picked and placed once per place it must be put down.
+//! picked and placed once per place it must be put down. The rest of the robot's driving
+//! (nothing the bound counts in hand) leaves its start and each place a walk ends, and
+//! reaches each place an item is picked from: its cost is at least the least assignment of
+//! those departures to those arrivals (or to the robot's last place), which
+//! [`TransportBound::with_drives`] adds (clearing a counter of five items is then exact).
 //!
 //! Which items must be where comes from LM-cut's own cuts: a cut is a disjunctive action
 //! landmark (some operator of it occurs in every plan), so where every operator of a cut
 //! needs some item of a set `S` at container `c` (make-coffee needs a servable item, a jar and
 //! grinds at the machine), some item of `S` is at `c` at some time from now. The bound takes
-//! the cheapest assignment of those needs (and the goal's final positions) to items.
+//! the cheapest assignment of those needs (and the goal's final positions) to items. The
+//! goal's own literals on an item add places it visits: where every operator that brings
+//! the literal about needs it, and where every operator that brings about a literal all of
+//! those need does (filling a dirty cup needs it clean, and only the dishwasher cleans).
 //!
 //! The two are added as a cost partition: the transport bound claims every move and the
 //! picks and places of every item it may assign; LM-cut keeps the cuts that contain none of
