@@ -27,6 +27,17 @@ const DOMAIN: &str = "(define (domain carry)
   (:action wash :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (sink ?p) (at ?x ?p) (dirty ?x))
     :effect (and (not (dirty ?x)) (increase (total-cost) 3))))";
 
+/// The carry domain with `spray`: paint a held ball anywhere, at 20 (the studio's costs 5).
+fn spray_domain() -> String {
+    DOMAIN.replacen(
+        "(:action paint",
+        "(:action spray :parameters (?x - ball ?p - place) :precondition (and (robot ?p) (held ?x) (not (painted ?x)) (not (dirty ?x)))
+    :effect (and (painted ?x) (increase (total-cost) 20)))
+  (:action paint",
+        1,
+    )
+}
+
 /// A line of `n` places with distance 7·|i−j|, balls at given places, a goal, a studio at 0
 /// and a sink at the last place (no ball dirty).
 fn problem(n: usize, balls: &[usize], goal: &str) -> String {
@@ -389,7 +400,7 @@ proptest! {
     /// of several clauses. The weights come from the walk's first state, so the later states
     /// check that they stay admissible where they no longer fit.
     #[test]
-    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..5, walk in proptest::collection::vec(0usize..64, 1..10)) {
+    fn state_equation_heuristics_stay_admissible(n in 2usize..5, balls in proptest::collection::vec(0usize..4, 1..4), targets in proptest::collection::vec(0usize..4, 1..4), shape in 0usize..7, walk in proptest::collection::vec(0usize..64, 1..10)) {
         use foresight_planner::heuristics::opcount::{OperatorCounting, StateEquationLmCut};
         use foresight_planner::heuristics::transport::TransportLmCut;
         use foresight_planner::heuristics::Heuristic;
@@ -403,9 +414,16 @@ proptest! {
             // Some ball at the target, painted (a clause per ball, each at the same place).
             3 => problem(n, &placed, &format!("(and (free) (exists (?b - ball) (and (at ?b p{}) (painted ?b))))", targets[0] % n)),
             // b0 dirty, to be painted (washed at the sink first) and left at the target.
-            _ => problem(n, &placed, &format!("(and (free) (at b0 p{}) (painted b0))", targets[0] % n)).replacen("(free)", "(free) (dirty b0)", 1),
+            4 | 6 => problem(n, &placed, &format!("(and (free) (at b0 p{}) (painted b0))", targets[0] % n)).replacen("(free)", "(free) (dirty b0)", 1),
+            _ => random_problem(n, &balls, &targets, true, false),
         };
-        let (task, init, goal) = grounded(&ptext);
+        // Shapes 5 and 6 may also spray a ball anywhere (dearer than the studio's paint): the
+        // goal's `painted` then has operators at every place.
+        let (task, init, goal) = if shape >= 5 {
+            common::grounded_in(&spray_domain(), &ptext)
+        } else {
+            grounded(&ptext)
+        };
         let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
         let mut counting = OperatorCounting::new(relaxed.clone(), &task, &goal);
         let mut weighted = StateEquationLmCut::new(relaxed.clone(), &task, &goal);

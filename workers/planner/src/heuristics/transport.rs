@@ -22,6 +22,11 @@
 //! goal's own literals on an item add places it visits: where every operator that brings
 //! the literal about needs it, and where every operator that brings about a literal all of
 //! those need does (filling a dirty cup needs it clean, and only the dishwasher cleans).
+//! Where a goal literal's operators need the item at different places (coffee made in the
+//! cup at the machine for 50, or poured into it anywhere for 200), the item's walk is
+//! counted both ways, through the cheapest one's place plus what the operators there cost,
+//! or straight plus what the others cost, and the least kept: those operators are claimed
+//! then, so LM-cut's cuts with them leave its share (each estimate also tries without).
 //!
 //! The two are added as a cost partition: the transport bound claims every move and the
 //! picks and places of every item it may assign; LM-cut keeps the cuts that contain none of
@@ -452,6 +457,12 @@ pub(crate) struct TransportBound<'g> {
     /// condition): while the literal is unmet and the condition too, the item visits the
     /// condition's place (module docs).
     goal_conds: Vec<(u32, (u32, bool), Cond)>,
+    /// Goal literals on items whose operators need the item at different places, each
+    /// charged one of two ways (the cheapest's place, or anywhere else); their relaxed
+    /// operators are claimed under marker `items + k`.
+    choices: Vec<GoalChoice>,
+    /// Words of a claim set: the items, then the choices' markers.
+    claim_words: usize,
     /// Where the goal has several clauses: for each container every clause puts an item at,
     /// the need of some item of theirs there (at the end, so some time).
     goal_needs: Vec<Need>,
@@ -574,6 +585,11 @@ impl<'g> TransportBound<'g> {
             [(pos, neg)] => goal_conditions(ground, carrying, pos, neg),
             _ => Vec::new(),
         };
+        let choices = match goal.clauses.as_slice() {
+            [(pos, neg)] => goal_choices(task, ground, carrying, pos, neg, &mut claim),
+            _ => Vec::new(),
+        };
+        let claim_words = (carrying.items.len() + choices.len()).div_ceil(64);
         let words = carrying.items.len().div_ceil(64);
         let mut goal_needs: Vec<Need> = Vec::new();
         if goal.clauses.len() > 1 {
@@ -623,6 +639,8 @@ impl<'g> TransportBound<'g> {
             end_of,
             ends,
             goal_conds,
+            choices,
+            claim_words,
             goal_needs,
             free_goal,
             words,
@@ -685,10 +703,26 @@ impl<'g> TransportBound<'g> {
             }
         }
         close_distances(&mut dist, n);
+        let least = |ops: &[u32]| {
+            ops.iter()
+                .map(|&o| task.ops[o as usize].cost)
+                .min()
+                .unwrap_or(FAR)
+        };
+        let choices = self
+            .choices
+            .iter()
+            .map(|ch| GoalChoice {
+                near_cost: least(&ch.near_ops),
+                else_cost: least(&ch.else_ops),
+                ..ch.clone()
+            })
+            .collect();
         Some(Self {
             dist,
             pick_cost,
             place_cost,
+            choices,
             ..self.clone()
         })
     }
@@ -834,7 +868,9 @@ impl<'g> TransportBound<'g> {
             // Picks and places need an item where they pick or put it: the goal's final
             // positions and the cuts show those, and testing every (item, container) pair
             // of a house would cost hundreds of explorations at the first state.
-            if self.claim[o as usize] != UNCLAIMED || self.slots_of(o).is_empty() {
+            let claim = self.claim[o as usize];
+            let moves_an_item = claim == ALWAYS || (claim as usize) < c.items.len();
+            if moves_an_item || self.slots_of(o).is_empty() {
                 continue;
             }
             let members: Vec<u32> = task.originals_of(o as usize).collect();
@@ -978,6 +1014,7 @@ impl<'g> TransportBound<'g> {
             lasts: [(NONE, FAR); MAX_EXACT_VISITS],
             n_lasts: 0,
             far: 0,
+            extra: 0,
         };
         // A visit where the item is now, as the visit wants it, is made already (a dirty cup
         // at the dishwasher is washed where it stands): no drive, pick or put-down for it.
@@ -1077,7 +1114,7 @@ impl<'g> TransportBound<'g> {
     }
 
     /// The transport bound and the items whose picks and places it claims.
-    fn bound(&self, state: &State, robot: u32, claimed: &mut [u64]) -> u64 {
+    fn bound(&self, state: &State, robot: u32, claimed: &mut [u64], choose: bool) -> u64 {
         let c = self.carrying;
         let n_items = c.items.len();
         // How many needs (and ends) each item could serve: an item in one need only is
@@ -1103,6 +1140,15 @@ impl<'g> TransportBound<'g> {
                         visits[x as usize].push(v);
                     }
                 }
+            }
+        }
+        // The goal's literals on items charged one of two ways, where unmet now.
+        let mut choice_of: Vec<Option<u32>> = vec![None; n_items];
+        for (k, ch) in self.choices.iter().enumerate().filter(|_| choose) {
+            let (g, positive) = ch.literal;
+            if test(state, g) != positive && choice_of[ch.item as usize].is_none() {
+                choice_of[ch.item as usize] = Some(k as u32);
+                uses[ch.item as usize] += 1;
             }
         }
         let end = |x: u32| self.end_of[x as usize];
@@ -1168,9 +1214,13 @@ impl<'g> TransportBound<'g> {
             }
         }
         for (x, v) in visits.iter().enumerate() {
-            if !v.is_empty() {
+            if !v.is_empty() || choice_of[x].is_some() {
                 claimed[x / 64] |= 1 << (x % 64);
             }
+        }
+        for k in choice_of.iter().flatten() {
+            let marker = n_items + *k as usize;
+            claimed[marker / 64] |= 1 << (marker % 64);
         }
         if claimed.iter().all(|&w| w == 0) {
             return 0;
@@ -1180,7 +1230,10 @@ impl<'g> TransportBound<'g> {
             .flat_map(|&k| candidates[k].iter().copied())
             .filter(|&x| x & GROUP == 0)
             .chain(self.ends.iter().map(|&(x, _)| x))
-            .chain((0..n_items as u32).filter(|&x| !visits[x as usize].is_empty()))
+            .chain(
+                (0..n_items as u32)
+                    .filter(|&x| !visits[x as usize].is_empty() || choice_of[x as usize].is_some()),
+            )
             .collect();
         involved.sort_unstable();
         involved.dedup();
@@ -1192,6 +1245,7 @@ impl<'g> TransportBound<'g> {
             candidates: &candidates,
             involved: &involved,
             groups: &groups,
+            choice_of: &choice_of,
             end: &end,
         };
         let mut scratch = Drives::default();
@@ -1251,10 +1305,33 @@ impl<'g> TransportBound<'g> {
                     return;
                 }
                 let end = (a.end)(x);
-                let walk = self.item_walk(x, &visits[x as usize], end);
-                total = total.saturating_add(walk.cost_to(self, x, end, |_| 0));
-                if !walk.still {
-                    scratch.movers.push(Mover::Item(x, walk));
+                let own = &mut visits[x as usize];
+                match a.choice_of[x as usize] {
+                    None => {
+                        let walk = self.item_walk(x, own, end);
+                        total = total.saturating_add(walk.cost_to(self, x, end, |_| 0));
+                        if !walk.still {
+                            scratch.movers.push(Mover::Item(x, walk, None));
+                        }
+                    }
+                    Some(k) => {
+                        // The goal's literal brought about where its cheapest operator
+                        // needs the item, or by another operator anywhere.
+                        let choice = &self.choices[k as usize];
+                        own.push(choice.place);
+                        let near = self
+                            .item_walk(x, own, end)
+                            .charging(choice.near_cost, self.pos[x as usize].0);
+                        own.pop();
+                        let far = self
+                            .item_walk(x, own, end)
+                            .charging(choice.else_cost, self.pos[x as usize].0);
+                        let floor =
+                            near.cost_to(self, x, end, |_| 0)
+                                .min(far.cost_to(self, x, end, |_| 0));
+                        total = total.saturating_add(floor);
+                        scratch.movers.push(Mover::Item(x, near, Some(far)));
+                    }
                 }
             }
             if total >= *best {
@@ -1282,7 +1359,7 @@ impl<'g> TransportBound<'g> {
     /// The drive from `l` to mover `m`'s place (a group's nearest member's).
     fn arrive(&self, groups: &[Group], m: &Mover, l: u32) -> u64 {
         match *m {
-            Mover::Item(x, _) => self.d(l, self.pos[x as usize].0),
+            Mover::Item(x, _, _) => self.d(l, self.pos[x as usize].0),
             Mover::Group(g) => groups[g as usize].near[l as usize],
         }
     }
@@ -1298,7 +1375,8 @@ impl<'g> TransportBound<'g> {
             }
         };
         match m {
-            Mover::Item(x, w) => one(*x, w),
+            Mover::Item(x, w, None) => one(*x, w),
+            Mover::Item(x, w, Some(v)) => one(*x, w).min(one(*x, v)),
             Mover::Group(g) => groups[*g as usize]
                 .members
                 .iter()
@@ -1377,9 +1455,9 @@ impl<'g> TransportBound<'g> {
         // few items; only the goal's final positions.
         let all = std::mem::take(&mut self.needs);
         let mut best = lm;
-        let mut claimed = vec![0u64; self.words];
+        let mut claimed = vec![0u64; self.claim_words];
         let mut tried: Vec<usize> = Vec::new();
-        for variant in 0..3 {
+        'variants: for variant in 0..3 {
             self.needs.clear();
             self.needs.extend(
                 all.iter()
@@ -1394,26 +1472,35 @@ impl<'g> TransportBound<'g> {
                 continue;
             }
             tried.push(self.needs.len());
-            let transport = self.bound(state, robot, &mut claimed);
-            if transport == 0 {
-                continue;
-            }
-            let Some(cuts) = lmcut.cuts_of(node) else {
-                break;
+            // Also without the goal's choices: claiming their operators can cost LM-cut
+            // more than the choices add.
+            let passes: &[bool] = if !self.choices.is_empty() {
+                &[true, false]
+            } else {
+                &[true]
             };
-            let mut kept = 0u64;
-            for k in 0..cuts.len() {
-                let (ops, weight) = cuts.get(k);
-                let hit = ops.iter().any(|&o| match self.claim[o as usize] {
-                    UNCLAIMED => false,
-                    ALWAYS => true,
-                    x => claimed[x as usize / 64] & (1 << (x % 64)) != 0,
-                });
-                if !hit {
-                    kept += weight;
+            for &choose in passes {
+                let transport = self.bound(state, robot, &mut claimed, choose);
+                if transport == 0 {
+                    continue;
                 }
+                let Some(cuts) = lmcut.cuts_of(node) else {
+                    break 'variants;
+                };
+                let mut kept = 0u64;
+                for k in 0..cuts.len() {
+                    let (ops, weight) = cuts.get(k);
+                    let hit = ops.iter().any(|&o| match self.claim[o as usize] {
+                        UNCLAIMED => false,
+                        ALWAYS => true,
+                        x => claimed[x as usize / 64] & (1 << (x % 64)) != 0,
+                    });
+                    if !hit {
+                        kept += weight;
+                    }
+                }
+                best = best.max(kept + transport);
             }
-            best = best.max(kept + transport);
         }
         self.needs = all;
         best
@@ -1429,6 +1516,8 @@ struct Assignment<'a> {
     candidates: &'a [Vec<u32>],
     involved: &'a [u32],
     groups: &'a [Group],
+    /// Per item, the [`GoalChoice`] its walk takes one of two ways, if any.
+    choice_of: &'a [Option<u32>],
     end: &'a dyn Fn(u32) -> Option<End>,
 }
 
@@ -1457,6 +1546,25 @@ fn common_place(ground: &GroundTask, c: &Carrying, x: u32, ops: &[u32]) -> Optio
     common
 }
 
+/// The item a literal is on: its atom names the item and no other item or place (and is
+/// not the carrying structure's own: position, hand, robot).
+fn item_literal(ground: &GroundTask, c: &Carrying, a: u32) -> Option<u32> {
+    if c.atom_role[a as usize] != AtomRole::Other {
+        return None;
+    }
+    let args = &ground.atoms[a as usize].1;
+    let is_place = |o: u32| {
+        c.robot_atoms
+            .iter()
+            .any(|&r| ground.atoms[r as usize].1.first() == Some(&o))
+    };
+    let x = c.items.iter().position(|i| args.contains(&i.object))? as u32;
+    let object = c.items[x as usize].object;
+    args.iter()
+        .all(|&o| o == object || !(is_place(o) || c.items.iter().any(|i| i.object == o)))
+        .then_some(x)
+}
+
 /// The places the goal's own literals on items make them visit (`TransportBound::goal_conds`):
 /// for each literal on one item (its atom names the item and no other item or place), the
 /// place where every operator bringing it about needs the item, and, for each literal on
@@ -1470,23 +1578,7 @@ fn goal_conditions(
     neg: &[u32],
 ) -> Vec<(u32, (u32, bool), Cond)> {
     let index = ground.index();
-    let places: Vec<u32> = c
-        .robot_atoms
-        .iter()
-        .filter_map(|&a| ground.atoms[a as usize].1.first().copied())
-        .collect();
-    let is_item_or_place = |o: u32| c.items.iter().any(|i| i.object == o) || places.contains(&o);
-    let own_item = |a: u32| -> Option<u32> {
-        if c.atom_role[a as usize] != AtomRole::Other {
-            return None;
-        }
-        let args = &ground.atoms[a as usize].1;
-        let x = c.items.iter().position(|i| args.contains(&i.object))? as u32;
-        let object = c.items[x as usize].object;
-        args.iter()
-            .all(|&o| o == object || !is_item_or_place(o))
-            .then_some(x)
-    };
+    let own_item = |a: u32| item_literal(ground, c, a);
     let bringers = |a: u32, positive: bool| {
         if positive {
             index.adders.get(a as usize)
@@ -1539,6 +1631,130 @@ fn goal_conditions(
         }
     }
     out
+}
+
+/// A goal literal on one item that operators needing the item at different places bring
+/// about (coffee made in the cup at the machine, 50, or poured into it anywhere, 200): any
+/// plan runs one of them, so the item either visits the cheapest one's place and pays at
+/// least what the operators there cost, or pays at least the others' least.
+#[derive(Debug, Clone)]
+struct GoalChoice {
+    item: u32,
+    literal: (u32, bool),
+    place: (u32, Kind),
+    /// Relaxed operators standing for the bringers at `place`, and for the others.
+    near_ops: Vec<u32>,
+    else_ops: Vec<u32>,
+    near_cost: u64,
+    else_cost: u64,
+}
+
+/// The [`GoalChoice`]s of the goal literals `pos`, `not neg` on items that no single place
+/// serves, claiming their bringers' relaxed operators of `task` in `claim` (markers after
+/// the items). A literal whose bringers share a relaxed operator with anything else, or
+/// with a claim already made, is left out.
+fn goal_choices(
+    task: &RelaxedTask,
+    ground: &GroundTask,
+    c: &Carrying,
+    pos: &[u32],
+    neg: &[u32],
+    claim: &mut [u32],
+) -> Vec<GoalChoice> {
+    let index = ground.index();
+    let image = task.image_of_grounded();
+    let relaxed_of = |g: u32| {
+        image
+            .get(g as usize)
+            .copied()
+            .filter(|&o| (o as usize) < task.ops.len())
+    };
+    let mut out = Vec::new();
+    let literals = pos
+        .iter()
+        .map(|&a| (a, true))
+        .chain(neg.iter().map(|&a| (a, false)));
+    for (g, positive) in literals {
+        let Some(x) = item_literal(ground, c, g) else {
+            continue;
+        };
+        let bringers = if positive {
+            index.adders.get(g as usize)
+        } else {
+            index.deleters.get(g as usize)
+        };
+        if bringers.is_empty() || common_place(ground, c, x, bringers).is_some() {
+            continue;
+        }
+        // Where each bringer needs the item, and the relaxed operator standing for it.
+        let placed: Vec<(u32, Option<(u32, Kind)>)> = bringers
+            .iter()
+            .filter_map(|&b| relaxed_of(b).map(|o| (o, place_needed(ground, c, x, b))))
+            .collect();
+        let Some(&(_, Some(place))) = placed
+            .iter()
+            .min_by_key(|&&(o, p)| (task.ops[o as usize].cost, p.is_none()))
+        else {
+            continue;
+        };
+        // Each relaxed operator must stand for bringers of this literal only, unclaimed.
+        let exclusive = placed.iter().all(|&(o, _)| {
+            claim[o as usize] == UNCLAIMED
+                && task
+                    .originals_of(o as usize)
+                    .all(|m| bringers.binary_search(&m).is_ok())
+        });
+        if !exclusive {
+            continue;
+        }
+        let marker = (c.items.len() + out.len()) as u32;
+        let mut near_ops = Vec::new();
+        let mut else_ops = Vec::new();
+        for &(o, p) in &placed {
+            claim[o as usize] = marker;
+            let list = if p == Some(place) {
+                &mut near_ops
+            } else {
+                &mut else_ops
+            };
+            if !list.contains(&o) {
+                list.push(o);
+            }
+        }
+        let least = |ops: &[u32]| {
+            ops.iter()
+                .map(|&o| task.ops[o as usize].cost)
+                .min()
+                .unwrap_or(FAR)
+        };
+        out.push(GoalChoice {
+            item: x,
+            literal: (g, positive),
+            place,
+            near_cost: least(&near_ops),
+            else_cost: least(&else_ops),
+            near_ops,
+            else_ops,
+        });
+    }
+    out
+}
+
+/// Where grounded operator `o` needs item `x`: put at a container, or held at the robot's
+/// place; `None` if it names no place for it.
+fn place_needed(ground: &GroundTask, c: &Carrying, x: u32, o: u32) -> Option<(u32, Kind)> {
+    let op = &ground.operators[o as usize];
+    let mut here = None;
+    for &a in op.pre_pos() {
+        match c.atom_role[a as usize] {
+            AtomRole::At { item, loc } if item == x => return Some((loc, Kind::At)),
+            AtomRole::Held(item) if item == x && c.op_robot_loc[o as usize] != NONE => {
+                here = Some((c.op_robot_loc[o as usize], Kind::Held))
+            }
+            _ => {}
+        }
+    }
+    here
 }
 
 /// Leaves out the needs that another need at the same place implies (its items a subset,
@@ -1676,9 +1892,24 @@ struct ItemWalk {
     lasts: [(u32, u64); MAX_EXACT_VISITS],
     n_lasts: usize,
     far: u64,
+    /// Operators' costs the walk's variant charges on top ([`GoalChoice`]).
+    extra: u64,
 }
 
 impl ItemWalk {
+    /// The walk with `cost` charged on top; a walk with nothing to do becomes one that
+    /// starts and ends at `at` (so the charge counts).
+    fn charging(mut self, cost: u64, at: u32) -> Self {
+        if self.still {
+            self.still = false;
+            self.hands = 0;
+            self.lasts[0] = (at, 0);
+            self.n_lasts = 1;
+        }
+        self.extra = cost;
+        self
+    }
+
     /// The least cost of the walk ending where item `x` must (`end`), at some place `l`,
     /// plus `on(l)` (the drive on to what follows).
     fn cost_to(
@@ -1701,7 +1932,10 @@ impl ItemWalk {
                 .min()
                 .unwrap_or(FAR)
         };
-        drive.saturating_add(self.hands).min(FAR)
+        drive
+            .saturating_add(self.hands)
+            .saturating_add(self.extra)
+            .min(FAR)
     }
 }
 
@@ -1716,8 +1950,11 @@ struct Group {
 }
 
 /// An item the bound moves, or a group of which one member moves.
+// Movers live in a buffer reused across assignments; boxing the walks would allocate per leaf.
+#[allow(clippy::large_enum_variant)]
 enum Mover {
-    Item(u32, ItemWalk),
+    /// An item and its walk, or the least of two walks ([`GoalChoice`]'s variants).
+    Item(u32, ItemWalk, Option<ItemWalk>),
     Group(u32),
 }
 
