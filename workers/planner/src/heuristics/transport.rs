@@ -1525,18 +1525,7 @@ struct Assignment<'a> {
 fn common_place(ground: &GroundTask, c: &Carrying, x: u32, ops: &[u32]) -> Option<(u32, Kind)> {
     let mut common: Option<(u32, Kind)> = None;
     for &o in ops {
-        let op = &ground.operators[o as usize];
-        let mut here = None;
-        for &a in op.pre_pos() {
-            match c.atom_role[a as usize] {
-                AtomRole::At { item, loc } if item == x => here = Some((loc, Kind::At)),
-                AtomRole::Held(item) if item == x && c.op_robot_loc[o as usize] != NONE => {
-                    here = here.or(Some((c.op_robot_loc[o as usize], Kind::Held)))
-                }
-                _ => {}
-            }
-        }
-        match (common, here) {
+        match (common, place_needed(ground, c, x, o)) {
             (_, None) => return None,
             (None, h) => common = h,
             (Some(p), Some(h)) if p == h => {}
@@ -1544,6 +1533,34 @@ fn common_place(ground: &GroundTask, c: &Carrying, x: u32, ops: &[u32]) -> Optio
         }
     }
     common
+}
+
+/// The goal's literals `pos`, `not neg` that are on one item, each with the item and the
+/// grounded operators that bring it about (none left out: a literal no operator brings
+/// about comes with an empty list).
+fn goal_item_literals<'a>(
+    ground: &'a GroundTask,
+    c: &'a Carrying,
+    pos: &'a [u32],
+    neg: &'a [u32],
+) -> impl Iterator<Item = ((u32, bool), u32, &'a [u32])> + 'a {
+    pos.iter()
+        .map(|&a| (a, true))
+        .chain(neg.iter().map(|&a| (a, false)))
+        .filter_map(move |(g, positive)| {
+            let x = item_literal(ground, c, g)?;
+            Some(((g, positive), x, bringers_of(ground, g, positive)))
+        })
+}
+
+/// The grounded operators that make atom `a` true (`positive`) or false.
+fn bringers_of(ground: &GroundTask, a: u32, positive: bool) -> &[u32] {
+    let index = ground.index();
+    if positive {
+        index.adders.get(a as usize)
+    } else {
+        index.deleters.get(a as usize)
+    }
 }
 
 /// The item a literal is on: its atom names the item and no other item or place (and is
@@ -1577,23 +1594,9 @@ fn goal_conditions(
     pos: &[u32],
     neg: &[u32],
 ) -> Vec<(u32, (u32, bool), Cond)> {
-    let index = ground.index();
     let own_item = |a: u32| item_literal(ground, c, a);
-    let bringers = |a: u32, positive: bool| {
-        if positive {
-            index.adders.get(a as usize)
-        } else {
-            index.deleters.get(a as usize)
-        }
-    };
     let mut out = Vec::new();
-    let literals = pos
-        .iter()
-        .map(|&a| (a, true))
-        .chain(neg.iter().map(|&a| (a, false)));
-    for (g, positive) in literals {
-        let Some(x) = own_item(g) else { continue };
-        let ops = bringers(g, positive);
+    for ((g, positive), x, ops) in goal_item_literals(ground, c, pos, neg) {
         if ops.is_empty() {
             continue;
         }
@@ -1601,7 +1604,7 @@ fn goal_conditions(
             item: x,
             atom,
             positive,
-            visit: common_place(ground, c, x, bringers(atom, positive)),
+            visit: common_place(ground, c, x, bringers_of(ground, atom, positive)),
         };
         let first = cond(g, positive);
         if first.visit.is_some() {
@@ -1661,7 +1664,6 @@ fn goal_choices(
     neg: &[u32],
     claim: &mut [u32],
 ) -> Vec<GoalChoice> {
-    let index = ground.index();
     let image = task.image_of_grounded();
     let relaxed_of = |g: u32| {
         image
@@ -1670,19 +1672,7 @@ fn goal_choices(
             .filter(|&o| (o as usize) < task.ops.len())
     };
     let mut out = Vec::new();
-    let literals = pos
-        .iter()
-        .map(|&a| (a, true))
-        .chain(neg.iter().map(|&a| (a, false)));
-    for (g, positive) in literals {
-        let Some(x) = item_literal(ground, c, g) else {
-            continue;
-        };
-        let bringers = if positive {
-            index.adders.get(g as usize)
-        } else {
-            index.deleters.get(g as usize)
-        };
+    for ((g, positive), x, bringers) in goal_item_literals(ground, c, pos, neg) {
         if bringers.is_empty() || common_place(ground, c, x, bringers).is_some() {
             continue;
         }
