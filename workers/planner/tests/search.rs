@@ -518,11 +518,19 @@ fn state_equation_sees_the_hand() {
 /// same hand operations: 124.
 #[test]
 fn transport_bound_counts_each_trip() {
+    let p = problem(4, &[3, 3], "(and (free) (at b0 p0) (at b1 p0))");
+    assert_eq!(
+        optimum_lmcut_and_transport(&p),
+        (Some(124), Some(61), Some(124))
+    );
+}
+
+/// The optimal cost of problem `p` of the carry domain, and LM-cut's and LM-cut with the
+/// transport bound's estimates of its initial state.
+fn optimum_lmcut_and_transport(p: &str) -> (Option<u64>, Option<u64>, Option<u64>) {
     use foresight_planner::heuristics::transport::TransportLmCut;
     use foresight_planner::heuristics::Heuristic;
-    let p = problem(4, &[3, 3], "(and (free) (at b0 p0) (at b1 p0))");
-    let (task, init, goal) = grounded(&p);
-    assert_eq!(optimum(&task, &init, &goal), Some(124));
+    let (task, init, goal) = grounded(p);
     let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
     let lmcut = HeuristicKind::Lmcut
         .build(relaxed.clone())
@@ -532,8 +540,7 @@ fn transport_bound_counts_each_trip() {
         .expect("the carry domain carries")
         .evaluate(&init)
         .value;
-    assert_eq!(lmcut, Some(61));
-    assert_eq!(transport, Some(124));
+    (optimum(&task, &init, &goal), lmcut, transport)
 }
 
 /// The goal's own literals on an item send it where they are brought about: b0 at p2 must
@@ -543,22 +550,11 @@ fn transport_bound_counts_each_trip() {
 /// bound carries it to the studio and back.
 #[test]
 fn transport_bound_follows_the_goals_literals() {
-    use foresight_planner::heuristics::transport::TransportLmCut;
-    use foresight_planner::heuristics::Heuristic;
     let p = problem(3, &[2], "(and (free) (at b0 p2) (painted b0))");
-    let (task, init, goal) = grounded(&p);
-    assert_eq!(optimum(&task, &init, &goal), Some(67));
-    let relaxed = RelaxedTask::new(&task, &goal).factored(&task);
-    let lmcut = HeuristicKind::Lmcut
-        .build(relaxed.clone())
-        .evaluate(&init)
-        .value;
-    let transport = TransportLmCut::new(relaxed, &task, &goal)
-        .expect("the carry domain carries")
-        .evaluate(&init)
-        .value;
-    assert_eq!(lmcut, Some(29));
-    assert_eq!(transport, Some(67));
+    assert_eq!(
+        optimum_lmcut_and_transport(&p),
+        (Some(67), Some(29), Some(67))
+    );
 }
 
 /// The structure is checked on the operators, not guessed from names: a teleport that moves a
