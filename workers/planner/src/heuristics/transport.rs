@@ -919,7 +919,6 @@ impl<'g> TransportBound<'g> {
                 }
             }
         }
-        let index = ground.index();
         let mut classes: Vec<(Need, Vec<u32>)> = by_slot
             .into_values()
             .map(|(mut need, ops, conds)| {
@@ -928,11 +927,7 @@ impl<'g> TransportBound<'g> {
                 for (item, list) in conds {
                     for (atom, positive) in list {
                         // Where every operator bringing the condition about needs the item.
-                        let bringers = if positive {
-                            index.adders.get(atom as usize)
-                        } else {
-                            index.deleters.get(atom as usize)
-                        };
+                        let bringers = bringers_of(ground, atom, positive);
                         let visit = common_place(ground, c, item, bringers);
                         need.conds.push(Cond {
                             item,
