@@ -25,8 +25,8 @@
 //! stays applicable and the goal still holds. X starts as every object and loses the
 //! objects of each violation until none is left (a fixpoint, so the result is deterministic).
 use crate::ground::{test, GoalSpec, GroundTask, State};
+use crate::hash::FastMap;
 use crate::rows::Rows;
-use std::collections::HashMap;
 
 /// Which operators a search needs for one initial state and goal.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -51,7 +51,21 @@ impl Pruning {
 #[derive(Debug, Clone)]
 struct Group {
     member: Vec<bool>,
+    /// The atoms with `member` set, ascending.
+    members: Vec<u32>,
 }
+
+/// The exactly-one groups found so far, kept disjoint, and the seeds that gave none.
+struct Groups {
+    found: Vec<Group>,
+    /// Per atom, the group it is a member of (index into `found`), or `NO_GROUP`.
+    of_atom: Vec<u32>,
+    /// Per atom, whether a group grown from it failed (was not one, or overlapped).
+    failed: Vec<bool>,
+}
+
+/// Stands for "in no group found" in [`Groups::of_atom`].
+const NO_GROUP: u32 = u32::MAX;
 
 /// Finds the operators worth searching from `init` to `goal` (see the module comment).
 pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> Pruning {
@@ -75,11 +89,18 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
         }
     }
     let (adders, deleters) = (&index.adders, &index.deleters);
-    let mut groups: HashMap<u32, Option<Group>> = HashMap::new();
+    let mut groups = Groups {
+        found: Vec::new(),
+        of_atom: vec![NO_GROUP; n_atoms],
+        failed: vec![false; n_atoms],
+    };
     let mut x = XSet::all(task);
     // Whether the token of the group through an atom returns to it (per fixpoint round: it
     // depends on X).
-    let mut returns: HashMap<u32, bool> = HashMap::new();
+    let mut returns: FastMap<u32, bool> = FastMap::default();
+    // The operators with an argument in X when last looked at, ascending: the others were
+    // checked as staying, and stay (see below), so a round looks only at these.
+    let mut going: Vec<u32> = (0..task.operators.len() as u32).collect();
     loop {
         let mut changed = false;
         returns.clear();
@@ -96,15 +117,21 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 }
             }
         }
-        for (i, op) in task.operators.iter().enumerate() {
+        let mut still_going = Vec::with_capacity(going.len());
+        for (k, &i) in going.iter().enumerate() {
             if x.is_empty() {
                 // Nothing left to prune (every object of a home, whose picks change their
                 // container's load): no need to look further.
+                still_going.extend_from_slice(&going[k..]);
                 break;
             }
+            let i = i as usize;
+            let op = &task.operators[i];
             if !x.has_x_arg(i) {
                 // 1 and 2: operators that stay read X atoms only as they are initially and
-                // write none.
+                // write none. Checked once: X only shrinks, so an operator without X
+                // arguments never gets one, and once the objects of the atoms it trips on
+                // are out of X it never trips again (a later round would find nothing).
                 for &a in op.pre_pos() {
                     if x.mentions(a) && !holds(a) {
                         x.remove_atom_objects(a, &mut changed);
@@ -122,6 +149,7 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 }
                 continue;
             }
+            still_going.push(i as u32);
             // 3. Operators that go: effects outside X only as harmless deletes or token moves.
             let outside_adds = op.add().iter().copied().filter(|&a| !x.mentions(a));
             let outside_dels = op.del().iter().copied().filter(|&a| !x.mentions(a));
@@ -167,14 +195,11 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
                 }
             }
         }
+        going = still_going;
         // 4. The group tokens must not start inside X.
-        let seeds: Vec<u32> = groups.keys().copied().collect();
-        for seed in seeds {
-            if let Some(Some(g)) = groups.get(&seed) {
-                let on_x: Vec<u32> = (0..n_atoms as u32)
-                    .filter(|&a| g.member[a as usize] && holds(a) && x.mentions(a))
-                    .collect();
-                for a in on_x {
+        for g in &groups.found {
+            for &a in &g.members {
+                if holds(a) && x.mentions(a) {
                     x.remove_atom_objects(a, &mut changed);
                 }
             }
@@ -183,9 +208,19 @@ pub fn relevant_operators(task: &GroundTask, init: &State, goal: &GoalSpec) -> P
             break;
         }
     }
-    let kept = (0..task.operators.len())
-        .filter(|&i| !x.has_x_arg(i))
-        .map(|i| i as u32)
+    // Only operators still going can have an argument in X.
+    let mut gone = going
+        .iter()
+        .filter(|&&i| x.has_x_arg(i as usize))
+        .peekable();
+    let kept = (0..task.operators.len() as u32)
+        .filter(|&i| {
+            if gone.peek() == Some(&&i) {
+                gone.next();
+                return false;
+            }
+            true
+        })
         .collect();
     let removed_objects = (0..n_objects as u32)
         .filter(|&o| x.in_x[o as usize])
@@ -268,8 +303,7 @@ fn token_returns_to(x: &XSet, g: &Group, g0: u32, adders: &Rows) -> bool {
     let task = x.task;
     let mentions_x = |a: u32| x.mentions(a);
     // Entries into X: an operator adding an X member of the group.
-    for (a, _) in g.member.iter().enumerate().filter(|(_, &m)| m) {
-        let a = a as u32;
+    for &a in &g.members {
         let into_x = mentions_x(a);
         for &oi in adders.get(a as usize) {
             let op = &task.operators[oi as usize];
@@ -299,36 +333,39 @@ fn group_of<'a>(
     seed: u32,
     adders: &Rows,
     deleters: &Rows,
-    groups: &'a mut HashMap<u32, Option<Group>>,
+    groups: &'a mut Groups,
     init: &State,
 ) -> Option<&'a Group> {
-    if let Some(found) = groups
-        .values()
-        .flatten()
-        .position(|g| g.member[seed as usize])
-    {
-        return groups.values().flatten().nth(found);
-    }
-    if !groups.contains_key(&seed) {
+    let s = seed as usize;
+    if groups.of_atom[s] == NO_GROUP && !groups.failed[s] {
         // Groups are kept disjoint, so that every atom has one group and one token argument:
         // a group that would share an atom with one found before is not used.
-        let grown = grow_group(task, seed, adders, deleters, init).filter(|g| {
-            !groups
-                .values()
-                .flatten()
-                .any(|h| g.member.iter().zip(&h.member).any(|(&a, &b)| a && b))
-        });
-        groups.insert(seed, grown);
+        match grow_group(task, seed, adders, deleters, init, &groups.of_atom) {
+            Some(g) => {
+                let id = groups.found.len() as u32;
+                for &a in &g.members {
+                    groups.of_atom[a as usize] = id;
+                }
+                groups.found.push(g);
+            }
+            None => groups.failed[s] = true,
+        }
     }
-    groups.get(&seed).and_then(|g| g.as_ref())
+    match groups.of_atom[s] {
+        NO_GROUP => None,
+        id => Some(&groups.found[id as usize]),
+    }
 }
 
+/// The group grown from `seed` (see [`group_of`]), or `None`, also as soon as it reaches an
+/// atom already in a group (`of_atom`): it would overlap that group.
 fn grow_group(
     task: &GroundTask,
     seed: u32,
     adders: &Rows,
     deleters: &Rows,
     init: &State,
+    of_atom: &[u32],
 ) -> Option<Group> {
     const MAX_MEMBERS: usize = 4096;
     let n_atoms = task.atoms.len();
@@ -350,6 +387,9 @@ fn grow_group(
                 return None;
             };
             if !std::mem::replace(&mut member[*only as usize], true) {
+                if of_atom[*only as usize] != NO_GROUP {
+                    return None;
+                }
                 members.push(*only);
             }
         }
@@ -369,6 +409,9 @@ fn grow_group(
                 return None;
             };
             if !std::mem::replace(&mut member[*only as usize], true) {
+                if of_atom[*only as usize] != NO_GROUP {
+                    return None;
+                }
                 members.push(*only);
             }
         }
@@ -407,5 +450,6 @@ fn grow_group(
         .iter()
         .filter(|&&a| (a as usize) < init.len() * 64 && test(init, a))
         .count();
-    (true_initially == 1).then_some(Group { member })
+    members.sort_unstable();
+    (true_initially == 1).then_some(Group { member, members })
 }

@@ -29,7 +29,7 @@ impl Ctx<'_> {
         })
     }
 
-    fn list<'e>(&self, e: &'e SExpr, what: &str) -> Result<&'e [SExpr], ParseError> {
+    fn list<'e, 't>(&self, e: &'e SExpr<'t>, what: &str) -> Result<&'e [SExpr<'t>], ParseError> {
         match e {
             SExpr::List(items, _) => Ok(items),
             SExpr::Atom(s, p) => {

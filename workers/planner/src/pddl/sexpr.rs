@@ -1,16 +1,19 @@
 //! S-expressions with source positions: the first stage of reading PDDL.
 use super::{ParseError, Pos};
+use std::borrow::Cow;
 
-/// A symbol or a parenthesised list, with where it starts.
+/// A symbol or a parenthesised list, with where it starts; symbols borrow from the text
+/// read unless lowercasing changed them (a problem file has thousands of symbols, and a
+/// `String` each was most of the reader's time).
 #[derive(Debug, Clone, PartialEq)]
-pub enum SExpr {
+pub enum SExpr<'t> {
     /// A symbol (lowercased, as PDDL is case-insensitive) or a number.
-    Atom(String, Pos),
+    Atom(Cow<'t, str>, Pos),
     /// A list.
-    List(Vec<SExpr>, Pos),
+    List(Vec<SExpr<'t>>, Pos),
 }
 
-impl SExpr {
+impl<'t> SExpr<'t> {
     /// Where this expression starts.
     pub fn pos(&self) -> Pos {
         match self {
@@ -27,7 +30,7 @@ impl SExpr {
     }
 
     /// The items, if this is a list.
-    pub fn as_list(&self) -> Option<&[SExpr]> {
+    pub fn as_list(&self) -> Option<&[SExpr<'t>]> {
         match self {
             SExpr::List(items, _) => Some(items),
             SExpr::Atom(..) => None,
@@ -52,10 +55,14 @@ fn wide_char(text: &str, i: usize) -> (bool, usize) {
 /// It walks bytes, not characters (a large problem file is 100 kB, and reading it char by
 /// char was most of parsing); bytes of non-ASCII characters are decoded where they occur,
 /// so positions still count characters.
-pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
+pub fn read<'t>(file: &str, text: &'t str) -> Result<SExpr<'t>, ParseError> {
     let bytes = text.as_bytes();
-    let mut stack: Vec<(Vec<SExpr>, Pos)> = Vec::new();
-    let mut done: Option<SExpr> = None;
+    // The items of every open list, innermost last, and where each open list's items start
+    // and the list itself: a list's items move into one vector of their exact size when it
+    // closes (a vector per list grown item by item cost several reallocations each).
+    let mut items: Vec<SExpr<'t>> = Vec::new();
+    let mut open: Vec<(usize, Pos)> = Vec::new();
+    let mut done: Option<SExpr<'t>> = None;
     let (mut line, mut col) = (1u32, 1u32);
     let mut i = 0;
     let err = |pos: Pos, message: String| ParseError {
@@ -92,18 +99,19 @@ pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
                         "unexpected text after the end of the definition".into(),
                     ));
                 }
-                stack.push((Vec::new(), pos));
+                open.push((items.len(), pos));
             }
             b')' => {
                 i += 1;
                 col += 1;
-                let (items, start) = stack
+                let (first, start) = open
                     .pop()
                     .ok_or_else(|| err(pos, "unbalanced ')'".into()))?;
-                let list = SExpr::List(items, start);
-                match stack.last_mut() {
-                    Some((parent, _)) => parent.push(list),
-                    None => done = Some(list),
+                let list = SExpr::List(items.split_off(first), start);
+                if open.is_empty() {
+                    done = Some(list);
+                } else {
+                    items.push(list);
                 }
             }
             _ if b >= 0x80 && wide_char(text, i).0 => {
@@ -112,6 +120,7 @@ pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
             }
             _ => {
                 let start = i;
+                let mut upper = false;
                 while i < bytes.len() {
                     let b = bytes[i];
                     if b == b'\n' || is_ascii_space(b) || matches!(b, b'(' | b')' | b';') {
@@ -124,19 +133,28 @@ pub fn read(file: &str, text: &str) -> Result<SExpr, ParseError> {
                         }
                         i += len;
                     } else {
+                        upper |= b.is_ascii_uppercase();
                         i += 1;
                     }
                     col += 1;
                 }
-                let sym = text[start..i].to_ascii_lowercase();
-                match stack.last_mut() {
-                    Some((parent, _)) => parent.push(SExpr::Atom(sym, pos)),
-                    None => return Err(err(pos, format!("expected '(' but found `{sym}`"))),
+                let sym = &text[start..i];
+                if open.is_empty() {
+                    return Err(err(
+                        pos,
+                        format!("expected '(' but found `{}`", sym.to_ascii_lowercase()),
+                    ));
                 }
+                let sym = if upper {
+                    Cow::Owned(sym.to_ascii_lowercase())
+                } else {
+                    Cow::Borrowed(sym)
+                };
+                items.push(SExpr::Atom(sym, pos));
             }
         }
     }
-    if let Some((_, start)) = stack.last() {
+    if let Some((_, start)) = open.last() {
         return Err(err(
             *start,
             format!("this '(' is never closed (file ends at line {line}): the file is truncated or unbalanced"),
