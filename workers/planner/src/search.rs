@@ -7,7 +7,6 @@ use crate::heuristics::opcount::MAX_OPERATORS_FOR_WEIGHTS;
 use crate::heuristics::relaxed::RelaxedTask;
 use crate::heuristics::{Heuristic, HeuristicKind};
 use crate::prune::{relevant_operators, Pruning};
-use crate::rows::Rows;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 use std::time::{Duration, Instant};
@@ -309,46 +308,80 @@ fn search_within(
 /// Finds the applicable operators of a state without testing every operator: each operator
 /// is filed under one of its positive preconditions (the one fewest operators share, usually
 /// the most selective, e.g. an item's location rather than the robot's), so a state visits only
-/// the operators filed under its true atoms.
+/// the operators filed under its true atoms. Each filing also carries the operator's next
+/// [`SCREEN_ATOMS`] rarest positive preconditions, tested on the state's bits before the
+/// operator itself is read: a 31-location restaurant files 150 `pour`s under each item's
+/// location, and all but the held item's fail on `holding`, so reading every one of those
+/// scattered operators was half of its cheap searches' time.
 #[derive(Debug, Clone)]
 pub(crate) struct SuccessorGenerator {
-    by_atom: Rows,
+    /// Per atom, where its filings start in `filed` (one more entry than atoms).
+    start: Vec<u32>,
+    filed: Vec<Filing>,
     unconditional: Vec<u32>,
+}
+
+/// Preconditions a [`Filing`] screens with.
+const SCREEN_ATOMS: usize = 3;
+
+/// No atom, in a [`Filing`]'s screen.
+const NO_ATOM: u32 = u32::MAX;
+
+/// An operator filed under an atom, with the other positive preconditions it is screened
+/// with (`NO_ATOM` where it has fewer).
+#[derive(Debug, Clone, Copy)]
+struct Filing {
+    op: u32,
+    screen: [u32; SCREEN_ATOMS],
 }
 
 impl SuccessorGenerator {
     /// The generator over the operators `kept`.
     pub(crate) fn new(task: &GroundTask, kept: &[u32]) -> Self {
-        let mut uses = vec![0u32; task.atoms.len()];
+        let n_atoms = task.atoms.len();
+        let mut uses = vec![0u32; n_atoms];
         for &i in kept {
             for &a in task.operators[i as usize].pre_pos() {
                 uses[a as usize] += 1;
             }
         }
-        let filed_under: Vec<Option<u32>> = kept
-            .iter()
-            .map(|&i| {
-                task.operators[i as usize]
-                    .pre_pos()
-                    .iter()
-                    .copied()
-                    .min_by_key(|&a| (uses[a as usize], a))
-            })
-            .collect();
-        let by_atom = Rows::from_pairs(
-            task.atoms.len(),
-            kept.iter()
-                .zip(&filed_under)
-                .filter_map(|(&i, a)| a.map(|a| (a, i))),
-        );
-        let unconditional = kept
-            .iter()
-            .zip(&filed_under)
-            .filter(|(_, a)| a.is_none())
-            .map(|(&i, _)| i)
-            .collect();
+        let mut start = vec![0u32; n_atoms + 1];
+        let mut unconditional = Vec::new();
+        // Per kept operator: its preconditions rarest first (filed under the first).
+        let mut rarest: Vec<u32> = Vec::new();
+        let mut keys: Vec<(u32, Filing)> = Vec::with_capacity(kept.len());
+        for &i in kept {
+            rarest.clear();
+            rarest.extend_from_slice(task.operators[i as usize].pre_pos());
+            rarest.sort_unstable_by_key(|&a| (uses[a as usize], a));
+            rarest.dedup();
+            let Some((&first, rest)) = rarest.split_first() else {
+                unconditional.push(i);
+                continue;
+            };
+            let mut screen = [NO_ATOM; SCREEN_ATOMS];
+            for (slot, &a) in screen.iter_mut().zip(rest) {
+                *slot = a;
+            }
+            start[first as usize + 1] += 1;
+            keys.push((first, Filing { op: i, screen }));
+        }
+        for a in 0..n_atoms {
+            start[a + 1] += start[a];
+        }
+        let mut fill = start.clone();
+        let empty = Filing {
+            op: 0,
+            screen: [NO_ATOM; SCREEN_ATOMS],
+        };
+        let mut filed = vec![empty; keys.len()];
+        for (a, f) in keys {
+            filed[fill[a as usize] as usize] = f;
+            fill[a as usize] += 1;
+        }
         Self {
-            by_atom,
+            start,
+            filed,
             unconditional,
         }
     }
@@ -357,16 +390,20 @@ impl SuccessorGenerator {
     /// so that ties break as they always did).
     fn applicable(&self, task: &GroundTask, s: &State, out: &mut Vec<u32>) {
         out.clear();
+        let atoms = self.start.len() - 1;
+        let holds = |a: u32| a == NO_ATOM || test(s, a);
         for (w, &word) in s.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
                 let a = w * 64 + bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if a < self.by_atom.len() {
-                    let ops = self.by_atom.get(a);
+                if a < atoms {
+                    let filings = &self.filed[self.start[a] as usize..self.start[a + 1] as usize];
                     out.extend(
-                        ops.iter()
-                            .copied()
+                        filings
+                            .iter()
+                            .filter(|f| f.screen.iter().all(|&b| holds(b)))
+                            .map(|f| f.op)
                             .filter(|&o| applicable(&task.operators[o as usize], s)),
                     );
                 }
@@ -733,9 +770,9 @@ fn run_deferred(
             return stop;
         }
         let g = nodes[id].g;
-        successors.applicable(task, &state, &mut applicable_now);
         let fresh = !evaluated[id];
         if fresh {
+            successors.applicable(task, &state, &mut applicable_now);
             if let Some(stop) = limits.exhausted(h, stats) {
                 return stop;
             }
@@ -776,6 +813,7 @@ fn run_deferred(
                 }
                 None => {
                     // Reopened after its expansion: the parent bound of any admissible h.
+                    successors.applicable(task, &state, &mut applicable_now);
                     let hv = nodes[id].h;
                     successor_bounds(
                         task,
@@ -1216,7 +1254,8 @@ mod tests {
 
     /// Where pruning keeps nearly every operator, the shared generator filtered by the kept
     /// mask answers exactly what a generator of the kept operators does, in the same order,
-    /// along a walk through the states those operators reach.
+    /// and both what a test of every kept operator finds, along a walk through the states
+    /// those operators reach.
     #[test]
     fn the_kept_mask_gives_what_a_generator_of_the_kept_operators_gives() {
         let env =
@@ -1242,6 +1281,15 @@ mod tests {
                 own.applicable(task, &s, &mut a);
                 filtered.applicable(task, &s, &mut b);
                 assert_eq!(a, b);
+                // And what testing every kept operator finds (the screens drop none).
+                let scanned: Vec<u32> = setup
+                    .pruning
+                    .kept
+                    .iter()
+                    .copied()
+                    .filter(|&o| super::applicable(&task.operators[o as usize], &s))
+                    .collect();
+                assert_eq!(a, scanned);
                 assert!(a
                     .iter()
                     .all(|o| setup.pruning.kept.binary_search(o).is_ok()));
