@@ -1,6 +1,8 @@
 //! Times parsing and grounding (and, given a second count, irrelevant-object pruning) of a
 //! PDDL problem, averaged over repetitions, in one process (no start-up, warm caches):
 //! `cargo run --release --example front_end_times DOMAIN PROBLEM N [M]`.
+mod common;
+
 use foresight_planner::ground::GroundTask;
 use foresight_planner::pddl::{parse_domain, parse_problem};
 use std::time::Instant;
@@ -29,11 +31,7 @@ fn main() {
         tg * 1e3 / n as f64
     );
     if args.len() > 4 {
-        let domain = parse_domain(&args[1], &dt).unwrap();
-        let problem = parse_problem(&args[2], &pt).unwrap();
-        let mut task = GroundTask::new(&domain, &problem).unwrap();
-        let init = task.initial_state(&problem).unwrap();
-        let goal = task.goal(&problem.goal).unwrap();
+        let (task, init, goal) = common::grounded_from_args();
         task.build_index();
         let m: usize = args[4].parse().unwrap();
         let t = Instant::now();
